@@ -61,20 +61,19 @@ class SampleList {
 class SampleHistogram {
  public:
   static constexpr int kBins = 4096;
-  // False when the samples do not suit (non-integer, or the median would overflow).
-  bool Fill(const std::vector<float>& v) {
-    n_ = v.size();
+  // Counts `n` samples of values in [lowest, highest]; false when they do not suit (the median
+  // would overflow the bins).
+  bool Fill(const uint16_t* v, size_t n, int lowest, int highest) {
+    n_ = n;
     if (n_ == 0) return false;
-    const auto [lowest, highest] = std::minmax_element(v.begin(), v.end());
-    first_ = static_cast<int>(*lowest);
+    first_ = lowest;
     // Only the bins this tile can reach are cleared (a full clear per tile was ~7% of detection).
-    used_ = static_cast<int>(std::min<double>(kBins, *highest - first_ + 1.0));
+    used_ = std::min(kBins, highest - first_ + 1);
     counts_.resize(kBins);
     std::fill_n(counts_.begin(), used_, 0u);
     overflow_ = 0;
-    for (float value : v) {
-      const int bin = static_cast<int>(value) - first_;
-      if (static_cast<float>(bin + first_) != value) return false;
+    for (size_t k = 0; k < n; ++k) {
+      const int bin = v[k] - first_;
       if (bin >= kBins) ++overflow_; else ++counts_[bin];
     }
     return overflow_ < n_ / 2;
@@ -182,7 +181,48 @@ void SampleTile(const image::Image& image, const T* (*row_of)(const image::Image
   }
 }
 
-const uint16_t* U16Row(const image::Image& image, int y) { return image.u16_row(y); }
+// Samples of the tiles of one row of tiles of a 16-bit image, with their range.
+struct TileSamples {
+  std::vector<uint16_t> values;
+  int lowest = 0, highest = 0;
+};
+
+// The sampling of SampleTile (the same pixels in the same order per tile) for all tiles of the
+// tile row [y0, y1) at once, reading each sampled image row left to right (one sequential pass
+// per row instead of a short piece of it per tile).
+void SampleTileRowU16(const image::Image& image, int y0, int y1, int tile, double saturation,
+                      std::vector<TileSamples>* tiles, long long* sampled, long long* saturated) {
+  const int width = image.width_px(), nx = static_cast<int>(tiles->size());
+  const int stride_y = std::max(1, (y1 - y0) / 20);
+  for (TileSamples& t : *tiles) {
+    t.values.clear();
+    t.lowest = 65535;
+    t.highest = 0;
+  }
+  for (int y = y0 + stride_y / 2; y < y1; y += stride_y) {
+    const uint16_t* row = image.u16_row(y);
+    for (int i = 0; i < nx; ++i) {
+      const int x0 = i * tile, x1 = std::min(width, x0 + tile);
+      const int stride_x = std::max(1, (x1 - x0) / 20);
+      TileSamples& t = (*tiles)[i];
+      int lowest = t.lowest, highest = t.highest;
+      for (int x = x0 + stride_x / 2; x < x1; x += stride_x) {
+        const uint16_t v = row[x];
+        ++*sampled;
+        if (v >= saturation) {
+          ++*saturated;
+          continue;
+        }
+        t.values.push_back(v);
+        lowest = std::min<int>(lowest, v);
+        highest = std::max<int>(highest, v);
+      }
+      t.lowest = lowest;
+      t.highest = highest;
+    }
+  }
+}
+
 const float* F32Row(const image::Image& image, int y) { return image.f32_row(y); }
 
 std::vector<double> TileCentres(int size, int tile, int count) {
@@ -223,22 +263,26 @@ BackgroundMap::BackgroundMap(const image::Image& image, int tile_px, double clip
   std::vector<float> samples;
   SampleHistogram histogram;
   long long sampled = 0, saturated = 0;
+  std::vector<TileSamples> tile_samples(image.is_integer() ? nx_ : 0);
   for (int j = 0; j < ny_; ++j) {
+    const int y0 = j * tile_, y1 = std::min(height_, y0 + tile_);
+    if (image.is_integer()) SampleTileRowU16(image, y0, y1, tile_, saturation_adu, &tile_samples, &sampled, &saturated);
     for (int i = 0; i < nx_; ++i) {
-      const int x0 = i * tile_, x1 = std::min(width_, x0 + tile_), y0 = j * tile_, y1 = std::min(height_, y0 + tile_);
-      if (image.is_integer()) {
-        SampleTile<uint16_t>(image, U16Row, x0, x1, y0, y1, saturation_adu, &samples, &sampled, &saturated);
-      } else {
-        SampleTile<float>(image, F32Row, x0, x1, y0, y1, saturation_adu, &samples, &sampled, &saturated);
-      }
       float* level = &level_[j * nx_ + i];
       float* noise = &noise_[j * nx_ + i];
-      if (image.is_integer() && histogram.Fill(samples)) {
-        valid[j * nx_ + i] = ClippedStats(histogram, clip_sigma, level, noise);
+      if (image.is_integer()) {
+        const TileSamples& t = tile_samples[i];
+        if (histogram.Fill(t.values.data(), t.values.size(), t.lowest, t.highest)) {
+          valid[j * nx_ + i] = ClippedStats(histogram, clip_sigma, level, noise);
+          continue;
+        }
+        samples.assign(t.values.begin(), t.values.end());
       } else {
-        SampleList list(&samples);
-        valid[j * nx_ + i] = ClippedStats(list, clip_sigma, level, noise);
+        const int x0 = i * tile_, x1 = std::min(width_, x0 + tile_);
+        SampleTile<float>(image, F32Row, x0, x1, y0, y1, saturation_adu, &samples, &sampled, &saturated);
       }
+      SampleList list(&samples);
+      valid[j * nx_ + i] = ClippedStats(list, clip_sigma, level, noise);
     }
   }
   saturated_fraction_ = sampled > 0 ? static_cast<double>(saturated) / sampled : 0.0;

@@ -23,6 +23,13 @@ class BackgroundMap {
   // Row y of level_weight * level + noise_weight * noise, for every column, in `out`.
   void Row(int y, float level_weight, float noise_weight, float* out) const;
 
+  // Rows [*first_row, *last_row] around row y over which the maps are linear in y (between two
+  // rows of tile centres), so any combination of them lies between its values at the two ends.
+  void LinearRowRange(int y, int* first_row, int* last_row) const {
+    int j0, j1;
+    RowInterval(y, &j0, &j1, first_row, last_row);
+  }
+
   double median_level_adu() const { return median_level_; }
   double median_noise_adu() const { return median_noise_; }
   double saturated_fraction() const { return saturated_fraction_; }

@@ -1,8 +1,16 @@
 #include "starcal/detect/segment.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <numeric>
-#include <type_traits>
+
+#include "starcal/core/error.h"
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define STARCAL_HAVE_X86 1
+#endif
 
 namespace starcal::detect {
 namespace {
@@ -28,121 +36,319 @@ void Unite(std::vector<Run>& runs, int a, int b) {
   if (a != b) runs[std::max(a, b)].parent = std::min(a, b);
 }
 
-// The per-pixel loops are compiled for AVX2 as well as the baseline and picked at run time
-// (GCC function multi-versioning); results are identical, only the vector width differs.
-#define STARCAL_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+// Pixels of a row are tested in blocks of 32 columns; bit (x % 32) of word x / 32 of a row's
+// mask is set where the box sum at x exceeds the threshold.
+constexpr int kBlock = 32;
 
-// Converts one source row to float.
-STARCAL_VECTOR_CLONES void ToFloat(const uint16_t* row, int width, float* out) {
-  for (int x = 0; x < width; ++x) out[x] = static_cast<float>(row[x]);
-}
-void ToFloat(const float* row, int width, float* out) { std::memcpy(out, row, sizeof(float) * width); }
-
-// Converts the new bottom row `source` into `c` and writes the vertical sums a + b + c.
-STARCAL_VECTOR_CLONES void ConvertAndSum(const float* a, const float* b, const uint16_t* source, int width, float* c,
-                                         float* vertical) {
-  for (int x = 0; x < width; ++x) {
-    const float value = static_cast<float>(source[x]);
-    c[x] = value;
-    vertical[x] = a[x] + b[x] + value;
+// Runs of set bits of one row's mask, appended to `runs` with the box-sum excess at each pixel
+// (box_sum(x) - threshold[x]) giving the run's peak.
+template <typename BoxSum>
+void AppendRuns(const uint32_t* mask, int width, int y, const float* threshold, BoxSum box_sum, std::vector<Run>* runs) {
+  const int words = (width + kBlock - 1) / kBlock;
+  int x = 0;
+  while (x < width) {
+    // Next set bit at or after x.
+    int word = x / kBlock;
+    uint32_t bits = word < words ? mask[word] & (~0u << (x % kBlock)) : 0;
+    while (bits == 0 && ++word < words) bits = mask[word];
+    if (bits == 0) return;
+    x = word * kBlock + __builtin_ctz(bits);
+    Run run{y, x, x, static_cast<int>(runs->size()), static_cast<float>(box_sum(x)) - threshold[x], x};
+    // Extend while the next bit is set.
+    while (x + 1 < width && (mask[(x + 1) / kBlock] >> ((x + 1) % kBlock)) & 1u) {
+      ++x;
+      const float excess = static_cast<float>(box_sum(x)) - threshold[x];
+      if (excess > run.peak_excess) {
+        run.peak_excess = excess;
+        run.peak_x = x;
+      }
+    }
+    run.x1 = x;
+    runs->push_back(run);
+    x += 2;  // x + 1 is clear
   }
 }
 
-// Vertical 3-row sums (every column) of three float rows.
-STARCAL_VECTOR_CLONES void VerticalSum(const float* a, const float* b, const float* c, int width, float* vertical) {
-  for (int x = 0; x < width; ++x) vertical[x] = a[x] + b[x] + c[x];
+// 8-connectivity of the runs [row_begin, end) with those of the previous row
+// [previous_begin, previous_end): overlap of [x0 - 1, x1 + 1].
+void JoinRows(std::vector<Run>* runs, int previous_begin, int previous_end, int row_begin) {
+  std::vector<Run>& r = *runs;
+  int p = previous_begin;
+  for (int k = row_begin; k < static_cast<int>(r.size()); ++k) {
+    while (p < previous_end && r[p].x1 < r[k].x0 - 1) ++p;
+    for (int q = p; q < previous_end && r[q].x0 <= r[k].x1 + 1; ++q) Unite(r, q, k);
+  }
 }
 
-// above[x] = 1 where the horizontal 3-sum of the vertical sums exceeds threshold[x] (1 .. W-2).
-STARCAL_VECTOR_CLONES void AboveThreshold(const float* v, const float* threshold, int width, unsigned char* above) {
-  for (int x = 1; x + 1 < width; ++x) above[x] = v[x - 1] + v[x] + v[x + 1] > threshold[x];
+// ---- 16-bit images -----------------------------------------------------------------------
+
+// Exact 3x3 box sum of a 16-bit image at column x of the row b (rows a above, c below).
+inline int BoxSumU16(const uint16_t* a, const uint16_t* b, const uint16_t* c, int x) {
+  return a[x - 1] + a[x] + a[x + 1] + b[x - 1] + b[x] + b[x + 1] + c[x - 1] + c[x] + c[x + 1];
 }
 
-template <typename T>
-std::vector<Run> ThresholdRuns(const image::Image& image, const BackgroundMap& background, double threshold_sigma,
-                               const T* (*row_of)(const image::Image&, int)) {
+// Exact test of the columns of block `word` (border columns 0 and W-1 never set).
+uint32_t ExactBlockU16(const uint16_t* a, const uint16_t* b, const uint16_t* c, const float* threshold, int width,
+                       int word) {
+  const int x_begin = std::max(1, word * kBlock), x_end = std::min(width - 1, (word + 1) * kBlock);
+  uint32_t bits = 0;
+  for (int x = x_begin; x < x_end; ++x) {
+    // Sums below 2^24 are exact in float, so this is the float comparison of the box sum.
+    if (static_cast<float>(BoxSumU16(a, b, c, x)) > threshold[x]) bits |= 1u << (x - word * kBlock);
+  }
+  return bits;
+}
+
+// Blocks that may hold a pixel above threshold: the box sum (saturated at 65535) exceeds the
+// block's lower bound of the threshold, `bound[word]` (in [0, 65534], so the test is never
+// false where the exact one is true). Sets bit `word` of `candidates` (one bit per block).
+// Baseline version, one pixel at a time.
+void CandidateBlocksScalar(const uint16_t* a, const uint16_t* b, const uint16_t* c, const uint16_t* bound, int width,
+                           uint64_t* candidates) {
+  const int words = (width + kBlock - 1) / kBlock;
+  for (int word = 0; word < words; ++word) {
+    const int x_begin = std::max(1, word * kBlock), x_end = std::min(width - 1, (word + 1) * kBlock);
+    for (int x = x_begin; x < x_end; ++x) {
+      if (std::min(BoxSumU16(a, b, c, x), 65535) > bound[word]) {
+        candidates[word / 64] |= uint64_t{1} << (word % 64);
+        break;
+      }
+    }
+  }
+}
+
+#ifdef STARCAL_HAVE_X86
+// Vector versions: vertical sums of the three rows in saturated 16-bit lanes, then per block the
+// horizontal 3-sum from unaligned loads of the vertical sums, compared with the block's bound.
+// `vertical` has zeros at [-1] and [width, 32 * blocks + 1) (columns outside the image only
+// lower the sums of the border columns, which are never set anyway); `next` is the row read
+// after c (prefetched).
+__attribute__((target("avx2"))) void CandidateBlocksAvx2(const uint16_t* a, const uint16_t* b, const uint16_t* c,
+                                                         const uint16_t* next, const uint16_t* bound, int width,
+                                                         uint16_t* vertical, uint64_t* candidates) {
+  int x = 0;
+  for (; x + 16 <= width; x += 16) {
+    if ((x & 31) == 0) _mm_prefetch(reinterpret_cast<const char*>(next + x), _MM_HINT_T0);
+    const __m256i va = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + x));
+    const __m256i vb = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + x));
+    const __m256i vc = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c + x));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(vertical + x), _mm256_adds_epu16(_mm256_adds_epu16(va, vb), vc));
+  }
+  for (; x < width; ++x) vertical[x] = static_cast<uint16_t>(std::min(a[x] + b[x] + c[x], 65535));
+  const int words = (width + kBlock - 1) / kBlock;
+  for (int word = 0; word < words; ++word) {
+    const __m256i limit = _mm256_set1_epi16(static_cast<short>(bound[word]));
+    __m256i any = _mm256_setzero_si256();
+    for (int h = 0; h < kBlock; h += 16) {
+      const uint16_t* v = vertical + word * kBlock + h;
+      const __m256i left = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v - 1));
+      const __m256i centre = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v));
+      const __m256i right = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + 1));
+      const __m256i sum = _mm256_adds_epu16(_mm256_adds_epu16(left, centre), right);
+      any = _mm256_or_si256(any, _mm256_subs_epu16(sum, limit));  // nonzero where sum > bound
+    }
+    if (!_mm256_testz_si256(any, any)) candidates[word / 64] |= uint64_t{1} << (word % 64);
+  }
+}
+
+// The same with 32 lanes: one block per vector.
+__attribute__((target("avx512bw"))) void CandidateBlocksAvx512(const uint16_t* a, const uint16_t* b, const uint16_t* c,
+                                                               const uint16_t* next, const uint16_t* bound, int width,
+                                                               uint16_t* vertical, uint64_t* candidates) {
+  int x = 0;
+  for (; x + 32 <= width; x += 32) {
+    _mm_prefetch(reinterpret_cast<const char*>(next + x), _MM_HINT_T0);
+    const __m512i va = _mm512_loadu_si512(a + x);
+    const __m512i vb = _mm512_loadu_si512(b + x);
+    const __m512i vc = _mm512_loadu_si512(c + x);
+    _mm512_storeu_si512(vertical + x, _mm512_adds_epu16(_mm512_adds_epu16(va, vb), vc));
+  }
+  for (; x < width; ++x) vertical[x] = static_cast<uint16_t>(std::min(a[x] + b[x] + c[x], 65535));
+  const int words = (width + kBlock - 1) / kBlock;
+  for (int word = 0; word < words; ++word) {
+    const uint16_t* v = vertical + word * kBlock;
+    const __m512i sum = _mm512_adds_epu16(_mm512_adds_epu16(_mm512_loadu_si512(v - 1), _mm512_loadu_si512(v)),
+                                          _mm512_loadu_si512(v + 1));
+    if (_mm512_cmpgt_epu16_mask(sum, _mm512_set1_epi16(static_cast<short>(bound[word]))) != 0)
+      candidates[word / 64] |= uint64_t{1} << (word % 64);
+  }
+}
+#endif
+
+}  // namespace
+
+bool CpuSupports(Vectorization v) {
+#ifdef STARCAL_HAVE_X86
+  switch (v) {
+    case Vectorization::kAvx512: return __builtin_cpu_supports("avx512bw");
+    case Vectorization::kAvx2: return __builtin_cpu_supports("avx2");
+    default: return true;
+  }
+#else
+  return v == Vectorization::kAuto || v == Vectorization::kScalar;
+#endif
+}
+
+namespace {
+
+Vectorization Resolve(Vectorization v) {
+  if (v != Vectorization::kAuto) {
+    if (!CpuSupports(v)) throw OptionsError("FindComponents: this CPU lacks the requested vector instructions");
+    return v;
+  }
+  if (CpuSupports(Vectorization::kAvx512)) return Vectorization::kAvx512;
+  if (CpuSupports(Vectorization::kAvx2)) return Vectorization::kAvx2;
+  return Vectorization::kScalar;
+}
+
+// The threshold level_weight * level + noise_weight * noise over the rows where the background
+// map is linear in y (between two rows of tile centres): its first row and its step per row,
+// and per block of 32 columns a lower bound in [0, 65534] over all those rows (the minimum of
+// the two end rows, less a margin for float rounding).
+class LinearThreshold {
+ public:
+  LinearThreshold(const BackgroundMap& background, int width, float level_weight, float noise_weight)
+      : background_(background), level_weight_(level_weight), noise_weight_(noise_weight), first_(width),
+        step_(width), bound_((width + kBlock - 1) / kBlock) {}
+
+  // Makes row y current (rows increase); recomputes the pieces when y leaves the range.
+  void Cover(int y) {
+    if (y >= first_row_ && y <= last_row_) return;
+    background_.LinearRowRange(y, &first_row_, &last_row_);
+    const int width = static_cast<int>(first_.size());
+    std::vector<float>& last = scratch_;
+    last.resize(width);
+    background_.Row(first_row_, level_weight_, noise_weight_, first_.data());
+    background_.Row(last_row_, level_weight_, noise_weight_, last.data());
+    const float inverse_rows = last_row_ > first_row_ ? 1.0f / static_cast<float>(last_row_ - first_row_) : 0.0f;
+    for (int x = 0; x < width; ++x) step_[x] = (last[x] - first_[x]) * inverse_rows;
+    for (size_t word = 0; word < bound_.size(); ++word) {
+      float lowest = 1e30f;
+      for (int x = static_cast<int>(word) * kBlock; x < std::min(width, static_cast<int>(word + 1) * kBlock); ++x)
+        lowest = std::min({lowest, first_[x], last[x]});
+      const double with_margin = std::floor(static_cast<double>(lowest) - 1.0 - 1e-4 * std::fabs(lowest));
+      // NaN (never expected) gives 0, which only makes every block a candidate.
+      bound_[word] = static_cast<uint16_t>(with_margin > 0 ? std::min(with_margin, 65534.0) : 0.0);
+    }
+  }
+  // Threshold of row y (covered) at the columns of block `word`, written to out[x].
+  void Block(int y, int word, float* out) const {
+    const float rows = static_cast<float>(y - first_row_);
+    const int width = static_cast<int>(first_.size());
+    for (int x = word * kBlock; x < std::min(width, (word + 1) * kBlock); ++x) out[x] = first_[x] + rows * step_[x];
+  }
+  const uint16_t* bounds() const { return bound_.data(); }
+
+ private:
+  const BackgroundMap& background_;
+  float level_weight_, noise_weight_;
+  int first_row_ = -1, last_row_ = -2;
+  std::vector<float> first_, step_, scratch_;
+  std::vector<uint16_t> bound_;
+};
+
+std::vector<Run> ThresholdRunsU16(const image::Image& image, const BackgroundMap& background, double threshold_sigma,
+                                  Vectorization vectorization) {
   const int width = image.width_px(), height = image.height_px();
-  std::vector<float> vertical(width);
-  // Ring of the three source rows around y, each converted to float once.
-  std::vector<float> ring(3 * static_cast<size_t>(width));
-  auto ring_row = [&](int y) { return ring.data() + static_cast<size_t>(y % 3) * width; };
-  ToFloat(row_of(image, 0), width, ring_row(0));
-  ToFloat(row_of(image, 1), width, ring_row(1));
-  std::vector<unsigned char> above(width + 40, 0);
-  CombinedRows thresholds(background, 9.0f, static_cast<float>(3.0 * threshold_sigma));
+  LinearThreshold thresholds(background, width, 9.0f, static_cast<float>(3.0 * threshold_sigma));
+  const int words = (width + kBlock - 1) / kBlock;
+  std::vector<uint64_t> candidates((words + 63) / 64);
+  std::vector<uint32_t> mask(words);
+  // Vertical sums at [kPad, kPad + width) with zeros around (see CandidateBlocksAvx2).
+  constexpr int kPad = 32;
+  std::vector<uint16_t> vertical_storage(kPad + words * kBlock + kPad, 0);
+  uint16_t* vertical = vertical_storage.data() + kPad;
+  std::vector<float> threshold(width);  // valid in the candidate blocks of the current row
   std::vector<Run> runs;
   int previous_begin = 0, previous_end = 0;  // runs of row y - 1
   for (int y = 1; y + 1 < height; ++y) {
-    if constexpr (std::is_same_v<T, uint16_t>) {
-      ConvertAndSum(ring_row(y - 1), ring_row(y), row_of(image, y + 1), width, ring_row(y + 1), vertical.data());
+    thresholds.Cover(y);
+    const uint16_t* bound = thresholds.bounds();
+    const uint16_t *a = image.u16_row(y - 1), *b = image.u16_row(y), *c = image.u16_row(y + 1);
+    std::fill(candidates.begin(), candidates.end(), 0);
+#ifdef STARCAL_HAVE_X86
+    const uint16_t* next = y + 2 < height ? image.u16_row(y + 2) : c;
+    if (vectorization == Vectorization::kAvx512) {
+      CandidateBlocksAvx512(a, b, c, next, bound, width, vertical, candidates.data());
+    } else if (vectorization == Vectorization::kAvx2) {
+      CandidateBlocksAvx2(a, b, c, next, bound, width, vertical, candidates.data());
     } else {
-      ToFloat(row_of(image, y + 1), width, ring_row(y + 1));
-      VerticalSum(ring_row(y - 1), ring_row(y), ring_row(y + 1), width, vertical.data());
+      CandidateBlocksScalar(a, b, c, bound, width, candidates.data());
     }
-    const float* threshold = thresholds.Row(y);
-    const float* v = vertical.data();
-    // Box sum compared with the threshold in one pass (the sums are only kept where needed).
-    AboveThreshold(v, threshold, width, above.data());
-    auto box_sum = [v](int x) { return v[x - 1] + v[x] + v[x + 1]; };
+#else
+    (void)vertical;
+    CandidateBlocksScalar(a, b, c, bound, width, candidates.data());
+#endif
     const int row_begin = static_cast<int>(runs.size());
-    int x = 1;
-    while (x + 1 < width) {
-      // Skip 32, then 8 columns at a time while none is above threshold.
-      if (x + 33 < width) {
-        uint64_t words[4];
-        std::memcpy(words, &above[x], 32);
-        if ((words[0] | words[1] | words[2] | words[3]) == 0) {
-          x += 32;
-          continue;
-        }
+    bool any = false;
+    for (size_t k = 0; k < candidates.size(); ++k) {
+      for (uint64_t bits = candidates[k]; bits != 0; bits &= bits - 1) {
+        const int word = static_cast<int>(k * 64) + __builtin_ctzll(bits);
+        thresholds.Block(y, word, threshold.data());
+        mask[word] = ExactBlockU16(a, b, c, threshold.data(), width, word);
+        any = any || mask[word] != 0;
       }
-      if (x + 9 < width) {
-        uint64_t word;
-        std::memcpy(&word, &above[x], 8);
-        if (word == 0) {
-          x += 8;
-          continue;
-        }
-      }
-      if (!above[x]) {
-        ++x;
-        continue;
-      }
-      Run run{y, x, x, static_cast<int>(runs.size()), box_sum(x) - threshold[x], x};
-      while (x + 2 < width && above[x + 1]) {
-        ++x;
-        const float excess = box_sum(x) - threshold[x];
-        if (excess > run.peak_excess) {
-          run.peak_excess = excess;
-          run.peak_x = x;
-        }
-      }
-      run.x1 = x;
-      runs.push_back(run);
-      x += 1;
     }
-    // 8-connectivity with the runs of the previous row: overlap of [x0 - 1, x1 + 1].
-    int p = previous_begin;
-    for (int r = row_begin; r < static_cast<int>(runs.size()); ++r) {
-      while (p < previous_end && runs[p].x1 < runs[r].x0 - 1) ++p;
-      for (int q = p; q < previous_end && runs[q].x0 <= runs[r].x1 + 1; ++q) Unite(runs, q, r);
+    if (any) {
+      // Only candidate blocks were written; clear the others for the scan.
+      for (int word = 0; word < words; ++word)
+        if (!((candidates[word / 64] >> (word % 64)) & 1u)) mask[word] = 0;
+      AppendRuns(mask.data(), width, y, threshold.data(), [a, b, c](int x) { return BoxSumU16(a, b, c, x); }, &runs);
     }
+    JoinRows(&runs, previous_begin, previous_end, row_begin);
     previous_begin = row_begin;
     previous_end = static_cast<int>(runs.size());
   }
   return runs;
 }
 
-const uint16_t* U16Row(const image::Image& image, int y) { return image.u16_row(y); }
-const float* F32Row(const image::Image& image, int y) { return image.f32_row(y); }
+// ---- float images ------------------------------------------------------------------------
+
+// Vertical 3-row sums (every column) of three float rows.
+__attribute__((target_clones("avx2", "default"))) void VerticalSum(const float* a, const float* b, const float* c,
+                                                                    int width, float* vertical) {
+  for (int x = 0; x < width; ++x) vertical[x] = a[x] + b[x] + c[x];
+}
+
+std::vector<Run> ThresholdRunsF32(const image::Image& image, const BackgroundMap& background, double threshold_sigma) {
+  const int width = image.width_px(), height = image.height_px();
+  std::vector<float> vertical(width);
+  const int words = (width + kBlock - 1) / kBlock;
+  std::vector<uint32_t> mask(words);
+  CombinedRows thresholds(background, 9.0f, static_cast<float>(3.0 * threshold_sigma));
+  std::vector<Run> runs;
+  int previous_begin = 0, previous_end = 0;
+  for (int y = 1; y + 1 < height; ++y) {
+    VerticalSum(image.f32_row(y - 1), image.f32_row(y), image.f32_row(y + 1), width, vertical.data());
+    const float* threshold = thresholds.Row(y);
+    const float* v = vertical.data();
+    auto box_sum = [v](int x) { return v[x - 1] + v[x] + v[x + 1]; };
+    std::fill(mask.begin(), mask.end(), 0u);
+    bool any = false;
+    for (int x = 1; x + 1 < width; ++x) {
+      if (box_sum(x) > threshold[x]) {
+        mask[x / kBlock] |= 1u << (x % kBlock);
+        any = true;
+      }
+    }
+    const int row_begin = static_cast<int>(runs.size());
+    if (any) AppendRuns(mask.data(), width, y, threshold, box_sum, &runs);
+    JoinRows(&runs, previous_begin, previous_end, row_begin);
+    previous_begin = row_begin;
+    previous_end = static_cast<int>(runs.size());
+  }
+  return runs;
+}
 
 }  // namespace
 
-std::vector<Component> FindComponents(const image::Image& image, const BackgroundMap& background, double threshold_sigma) {
+std::vector<Component> FindComponents(const image::Image& image, const BackgroundMap& background, double threshold_sigma,
+                                      Vectorization vectorization) {
+  const Vectorization resolved = Resolve(vectorization);
   std::vector<Component> components;
   if (image.width_px() < 3 || image.height_px() < 3) return components;
-  std::vector<Run> runs = image.is_integer() ? ThresholdRuns<uint16_t>(image, background, threshold_sigma, U16Row)
-                                             : ThresholdRuns<float>(image, background, threshold_sigma, F32Row);
+  std::vector<Run> runs = image.is_integer() ? ThresholdRunsU16(image, background, threshold_sigma, resolved)
+                                             : ThresholdRunsF32(image, background, threshold_sigma);
   std::vector<int> index_of_root(runs.size(), -1);
   for (int i = 0; i < static_cast<int>(runs.size()); ++i) {
     const int root = Find(runs, i);

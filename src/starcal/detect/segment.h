@@ -16,8 +16,17 @@ struct Component {
   float peak_excess = 0.0f;     // that box sum minus the threshold (ADU)
 };
 
+// Instruction set of the threshold pass over 16-bit images (every choice gives the same
+// components; kAuto takes the widest the CPU has).
+enum class Vectorization { kAuto, kAvx512, kAvx2, kScalar };
+
+// True when this CPU can run `v` (kAuto and kScalar always).
+bool CpuSupports(Vectorization v);
+
 // Components of `image` above threshold_sigma (in units of the box-sum noise 3 * noise).
-// Border rows and columns (where the 3x3 box is incomplete) are never set.
-std::vector<Component> FindComponents(const image::Image& image, const BackgroundMap& background, double threshold_sigma);
+// Border rows and columns (where the 3x3 box is incomplete) are never set. Throws OptionsError
+// when `vectorization` is not supported by this CPU.
+std::vector<Component> FindComponents(const image::Image& image, const BackgroundMap& background, double threshold_sigma,
+                                      Vectorization vectorization = Vectorization::kAuto);
 
 }  // namespace starcal::detect
