@@ -8,6 +8,8 @@
 namespace starcal::detect {
 namespace {
 
+constexpr int kMaxGridColumns = 512;  // on the stack in BackgroundMap::Row (more: on the heap)
+
 // Std of a unit normal truncated at +-c (to undo the shrinkage of clipping).
 double ClippedStdFactor(double c) {
   const double phi = std::exp(-0.5 * c * c) / std::sqrt(2.0 * M_PI);
@@ -105,13 +107,17 @@ class SampleHistogram {
     if (!(lo_value <= hi_value)) return s;
     const int b0 = static_cast<int>(std::ceil(lo_value)) - first_;
     const int b1 = static_cast<int>(std::floor(hi_value)) - first_;
+    size_t count = 0;  // local sums (kept in registers, not in the returned struct)
+    double sum = 0, sum2 = 0;
     for (int b = b0; b <= b1; ++b) {
-      if (counts_[b] == 0) continue;
-      const double d = first_ + b - centre;
-      s.count += counts_[b];
-      s.sum += counts_[b] * d;
-      s.sum2 += counts_[b] * d * d;
+      const double n = counts_[b], d = first_ + b - centre;
+      count += counts_[b];
+      sum += n * d;
+      sum2 += n * d * d;
     }
+    s.count = count;
+    s.sum = sum;
+    s.sum2 = sum2;
     return s;
   }
 
@@ -183,7 +189,8 @@ void SampleTile(const image::Image& image, const T* (*row_of)(const image::Image
 
 // Samples of the tiles of one row of tiles of a 16-bit image, with their range.
 struct TileSamples {
-  std::vector<uint16_t> values;
+  std::vector<uint16_t> values;  // values[0, count)
+  int count = 0;
   int lowest = 0, highest = 0;
 };
 
@@ -194,33 +201,46 @@ void SampleTileRowU16(const image::Image& image, int y0, int y1, int tile, doubl
                       std::vector<TileSamples>* tiles, long long* sampled, long long* saturated) {
   const int width = image.width_px(), nx = static_cast<int>(tiles->size());
   const int stride_y = std::max(1, (y1 - y0) / 20);
-  for (TileSamples& t : *tiles) {
-    t.values.clear();
+  const int rows = (y1 - y0 - stride_y / 2 + stride_y - 1) / stride_y;
+  // An integer value v is >= saturation exactly when v >= ceil(saturation).
+  const double first_saturated = std::ceil(saturation);
+  const int saturated_from = first_saturated > 65536.0 ? 65536 : first_saturated < 0.0 ? 0 : static_cast<int>(first_saturated);
+  for (int i = 0; i < nx; ++i) {
+    TileSamples& t = (*tiles)[i];
+    const int x0 = i * tile, x1 = std::min(width, x0 + tile);
+    const int stride_x = std::max(1, (x1 - x0) / 20);
+    t.values.resize(static_cast<size_t>(rows) * ((x1 - x0) / stride_x + 1));
+    t.count = 0;
     t.lowest = 65535;
     t.highest = 0;
   }
+  long long saturated_count = 0, sampled_count = 0;
   for (int y = y0 + stride_y / 2; y < y1; y += stride_y) {
     const uint16_t* row = image.u16_row(y);
     for (int i = 0; i < nx; ++i) {
       const int x0 = i * tile, x1 = std::min(width, x0 + tile);
       const int stride_x = std::max(1, (x1 - x0) / 20);
       TileSamples& t = (*tiles)[i];
-      int lowest = t.lowest, highest = t.highest;
+      uint16_t* out = t.values.data();
+      int count = t.count, lowest = t.lowest, highest = t.highest;
       for (int x = x0 + stride_x / 2; x < x1; x += stride_x) {
-        const uint16_t v = row[x];
-        ++*sampled;
-        if (v >= saturation) {
-          ++*saturated;
+        const int v = row[x];
+        ++sampled_count;
+        if (v >= saturated_from) {
+          ++saturated_count;
           continue;
         }
-        t.values.push_back(v);
-        lowest = std::min<int>(lowest, v);
-        highest = std::max<int>(highest, v);
+        out[count++] = static_cast<uint16_t>(v);
+        lowest = std::min(lowest, v);
+        highest = std::max(highest, v);
       }
+      t.count = count;
       t.lowest = lowest;
       t.highest = highest;
     }
   }
+  *sampled += sampled_count;
+  *saturated += saturated_count;
 }
 
 const float* F32Row(const image::Image& image, int y) { return image.f32_row(y); }
@@ -272,11 +292,11 @@ BackgroundMap::BackgroundMap(const image::Image& image, int tile_px, double clip
       float* noise = &noise_[j * nx_ + i];
       if (image.is_integer()) {
         const TileSamples& t = tile_samples[i];
-        if (histogram.Fill(t.values.data(), t.values.size(), t.lowest, t.highest)) {
+        if (histogram.Fill(t.values.data(), t.count, t.lowest, t.highest)) {
           valid[j * nx_ + i] = ClippedStats(histogram, clip_sigma, level, noise);
           continue;
         }
-        samples.assign(t.values.begin(), t.values.end());
+        samples.assign(t.values.begin(), t.values.begin() + t.count);
       } else {
         const int x0 = i * tile_, x1 = std::min(width_, x0 + tile_);
         SampleTile<float>(image, F32Row, x0, x1, y0, y1, saturation_adu, &samples, &sampled, &saturated);
@@ -375,12 +395,20 @@ void BackgroundMap::Row(int y, float level_weight, float noise_weight, float* ou
   const float* l1 = &level_[j1 * nx_];
   const float* n0 = &noise_[j0 * nx_];
   const float* n1 = &noise_[j1 * nx_];
+  // The combination at each grid column of this row first, then linear in x between them.
+  float combined[kMaxGridColumns];
+  std::vector<float> combined_heap;
+  float* at_column = combined;
+  if (nx_ > kMaxGridColumns) {
+    combined_heap.resize(nx_);
+    at_column = combined_heap.data();
+  }
+  for (int i = 0; i < nx_; ++i)
+    at_column[i] = level_weight * (a * l0[i] + b * l1[i]) + noise_weight * (a * n0[i] + b * n1[i]);
   for (int x = 0; x < width_; ++x) {
     const int i0 = column_tile_[x], i1 = std::min(i0 + 1, nx_ - 1);
-    const float u = column_weight_[x], v = 1.0f - u;
-    const float level = a * (v * l0[i0] + u * l0[i1]) + b * (v * l1[i0] + u * l1[i1]);
-    const float noise = a * (v * n0[i0] + u * n0[i1]) + b * (v * n1[i0] + u * n1[i1]);
-    out[x] = level_weight * level + noise_weight * noise;
+    const float u = column_weight_[x];
+    out[x] = (1.0f - u) * at_column[i0] + u * at_column[i1];
   }
 }
 

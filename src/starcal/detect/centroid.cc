@@ -189,6 +189,15 @@ Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, dou
     Eigen::Matrix<double, 5, 1> trial = p + step;
     trial[3] = std::clamp(trial[3], 0.15, 10.0);
     trial[2] = std::max(trial[2], 1e-6);
+    // A barely damped Gauss-Newton step below the convergence tolerance: the parameters are
+    // that close to the minimum, so take it and stop. (Judged by chi^2 under the previous
+    // model's weights, such a step was often rejected at the level of the weights' change, and
+    // the damping loop then spent ~2 more evaluations per star for the same solution.)
+    if (lambda < 1e-2 && std::fabs(step[0]) < 2e-4 && std::fabs(step[1]) < 2e-4 && std::fabs(step[3]) < 1e-3) {
+      p = trial;
+      converged = true;
+      break;
+    }
     // Current and trial compared under the current model's weights.
     const FitState next = Evaluate(w, trial, &weights, &trial_weights, &px, &py);
     if (next.chi2 <= state.chi2_own * (1 + 1e-12)) {
@@ -206,7 +215,8 @@ Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, dou
       }
     }
   }
-  // Fisher information at the solution (the Hessian of the last accepted evaluation).
+  // Fisher information at the solution (the Hessian of the last accepted evaluation, at most
+  // the tolerance step away).
   const Eigen::Matrix<double, 5, 5> covariance = state.hessian.inverse();
   c.x_px = p[0];
   c.y_px = p[1];
