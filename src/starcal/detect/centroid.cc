@@ -19,13 +19,28 @@ struct Profile1D {
     dg_dc.resize(count);
     dg_ds.resize(count);
     const double inv_s = 1.0 / s;
+    const double k = 0.5 * inv_s * inv_s;
     double u = first_pixel - 0.5 - c;  // lower edge of the first pixel, relative to the centre
+    // Gaussian density at the edges u, u + 1, ...: exp(-k u^2) times ratios exp(-k (2u + 1))
+    // that shrink by exp(-2k) per edge (3 exp calls instead of one per edge), when no factor
+    // can overflow or underflow on the way; otherwise one exp per edge.
+    const double u_far = std::max(std::fabs(u), std::fabs(u + count));
+    const bool recurrence = k * (2.0 * u_far + 1.0) < 600.0 && k * u_far * u_far < 600.0;
+    double density = std::exp(-k * u * u);
+    double ratio = recurrence ? std::exp(-k * (2.0 * u + 1.0)) : 0.0;
+    const double ratio_step = recurrence ? std::exp(-2.0 * k) : 0.0;
     double erf_lo = std::erf(u * inv_s * kInvSqrt2);
-    double den_lo = kInvSqrt2Pi * inv_s * std::exp(-0.5 * u * u * inv_s * inv_s);
+    double den_lo = kInvSqrt2Pi * inv_s * density;
     for (int i = 0; i < count; ++i) {
       const double u_hi = u + 1.0;
+      if (recurrence) {
+        density *= ratio;
+        ratio *= ratio_step;
+      } else {
+        density = std::exp(-k * u_hi * u_hi);
+      }
       const double erf_hi = std::erf(u_hi * inv_s * kInvSqrt2);
-      const double den_hi = kInvSqrt2Pi * inv_s * std::exp(-0.5 * u_hi * u_hi * inv_s * inv_s);
+      const double den_hi = kInvSqrt2Pi * inv_s * density;
       g[i] = 0.5 * (erf_hi - erf_lo);
       dg_dc[i] = -(den_hi - den_lo);
       dg_ds[i] = -(u_hi * den_hi - u * den_lo) * inv_s;
@@ -44,59 +59,93 @@ struct FitState {
   int used = 0;
 };
 
+// The window's per-pixel inputs of one evaluation, flattened row-major: the x and y profiles
+// repeated per pixel, the values and a 0/1 mask of usable pixels.
+struct PixelArrays {
+  std::vector<double> gx, dgx, sgx, gy, dgy, sgy, value, mask, own_weight;
+};
+
+// Sums of the normal equations over n pixels (lower triangle of J^T W J in `hessian`, h00 h10
+// h11 h20 h21 h22 h30 h31 h32 h33 h40 h41 h42 h43 h44; J^T W r in `gradient`), chi^2 with
+// `weight_in` and with this model's own weights mask / (noise^2 + star / gain), which are
+// written to `weight_out`. Compiled for AVX-512, AVX2 and the baseline (picked at run time).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void AccumulatePixels(
+    int n, const PixelArrays& a, const double* weight_in, double* weight_out, double flux, double background,
+    double noise2, double inv_gain, double* hessian, double* gradient, double* chi2_out, double* chi2_own_out) {
+  const double *gx = a.gx.data(), *dgx = a.dgx.data(), *sgx = a.sgx.data(), *gy = a.gy.data();
+  const double *dgy = a.dgy.data(), *sgy = a.sgy.data(), *value = a.value.data(), *mask = a.mask.data();
+  double h00 = 0, h10 = 0, h11 = 0, h20 = 0, h21 = 0, h22 = 0, h30 = 0, h31 = 0, h32 = 0, h33 = 0;
+  double h40 = 0, h41 = 0, h42 = 0, h43 = 0, h44 = 0, g0 = 0, g1 = 0, g2 = 0, g3 = 0, g4 = 0, chi2 = 0, chi2_own = 0;
+#pragma omp simd reduction(+ : h00, h10, h11, h20, h21, h22, h30, h31, h32, h33, h40, h41, h42, h43, h44, g0, g1, g2, \
+                               g3, g4, chi2, chi2_own)
+  for (int k = 0; k < n; ++k) {
+    const double shape = gx[k] * gy[k];
+    const double star = flux * shape;
+    const double own_weight = mask[k] / (noise2 + std::max(star, 0.0) * inv_gain);
+    const double weight = weight_in[k];
+    weight_out[k] = own_weight;
+    const double residual = value[k] - (star + background);
+    chi2_own += own_weight * residual * residual;
+    const double j0 = flux * dgx[k] * gy[k], j1 = flux * gx[k] * dgy[k], j2 = shape;
+    const double j3 = flux * (sgx[k] * gy[k] + gx[k] * sgy[k]);
+    const double w0 = weight * j0, w1 = weight * j1, w2 = weight * j2, w3 = weight * j3;
+    h00 += w0 * j0; h10 += w1 * j0; h11 += w1 * j1; h20 += w2 * j0; h21 += w2 * j1; h22 += w2 * j2;
+    h30 += w3 * j0; h31 += w3 * j1; h32 += w3 * j2; h33 += w3 * j3;
+    h40 += w0; h41 += w1; h42 += w2; h43 += w3; h44 += weight;
+    g0 += w0 * residual; g1 += w1 * residual; g2 += w2 * residual; g3 += w3 * residual; g4 += weight * residual;
+    chi2 += weight * residual * residual;
+  }
+  const double h[15] = {h00, h10, h11, h20, h21, h22, h30, h31, h32, h33, h40, h41, h42, h43, h44};
+  std::copy(h, h + 15, hessian);
+  gradient[0] = g0; gradient[1] = g1; gradient[2] = g2; gradient[3] = g3; gradient[4] = g4;
+  *chi2_out = chi2;
+  *chi2_own_out = chi2_own;
+}
+
 // Parameters p = (x, y, flux, sigma, background). The normal equations use the per-pixel
 // weights `weights_in` (from the previous accepted model; null: this model's own), and the
 // weights of this model, 1 / (noise^2 + star / gain), are written to `weights_out`. Keeping
 // the weights fixed within a step makes chi^2 comparable between the current and the trial
-// parameters (iteratively re-weighted least squares).
+// parameters (iteratively re-weighted least squares). `a` holds the window's values and mask
+// (filled by the caller); the profiles are written into it here.
 FitState Evaluate(const StarWindow& w, const Eigen::Matrix<double, 5, 1>& p, const std::vector<double>* weights_in,
-                  std::vector<double>* weights_out, Profile1D* px, Profile1D* py) {
+                  std::vector<double>* weights_out, Profile1D* px, Profile1D* py, PixelArrays* a) {
   px->Compute(w.x0, w.width, p[0], p[3]);
   py->Compute(w.y0, w.height, p[1], p[3]);
-  FitState s;
-  s.hessian.setZero();
-  s.gradient.setZero();
+  const int n = w.width * w.height;
+  for (int yi = 0, k = 0; yi < w.height; ++yi) {
+    for (int xi = 0; xi < w.width; ++xi, ++k) {
+      a->gx[k] = px->g[xi];
+      a->dgx[k] = px->dg_dc[xi];
+      a->sgx[k] = px->dg_ds[xi];
+      a->gy[k] = py->g[yi];
+      a->dgy[k] = py->dg_dc[yi];
+      a->sgy[k] = py->dg_ds[yi];
+    }
+  }
   const double noise2 = w.noise_adu * w.noise_adu;
   const double inv_gain = w.gain_e_per_adu > 0 ? 1.0 / w.gain_e_per_adu : 0.0;
   const double flux = p[2], background = p[4];
-  // Sums of the normal equations in scalars (lower triangle of J^T W J, and J^T W r).
-  double h00 = 0, h10 = 0, h11 = 0, h20 = 0, h21 = 0, h22 = 0, h30 = 0, h31 = 0, h32 = 0, h33 = 0;
-  double h40 = 0, h41 = 0, h42 = 0, h43 = 0, h44 = 0, g0 = 0, g1 = 0, g2 = 0, g3 = 0, g4 = 0, chi2 = 0, chi2_own = 0;
-  weights_out->resize(w.value_adu.size());
-  for (int yi = 0; yi < w.height; ++yi) {
-    const double gy = py->g[yi], dgy = py->dg_dc[yi], sgy = py->dg_ds[yi];
-    const double* values = &w.value_adu[yi * w.width];
-    const char* usable = &w.usable[yi * w.width];
-    for (int xi = 0; xi < w.width; ++xi) {
-      if (!usable[xi]) continue;
-      const double gx = px->g[xi];
-      const double shape = gx * gy;
-      const double star = flux * shape;
-      const double own_weight = 1.0 / (noise2 + std::max(star, 0.0) * inv_gain);
-      const int k = yi * w.width + xi;
-      const double weight = weights_in != nullptr ? (*weights_in)[k] : own_weight;
-      (*weights_out)[k] = own_weight;
-      const double residual = values[xi] - (star + background);
-      chi2_own += own_weight * residual * residual;
-      const double j0 = flux * px->dg_dc[xi] * gy, j1 = flux * gx * dgy, j2 = shape;
-      const double j3 = flux * (px->dg_ds[xi] * gy + gx * sgy);
-      const double w0 = weight * j0, w1 = weight * j1, w2 = weight * j2, w3 = weight * j3;
-      h00 += w0 * j0; h10 += w1 * j0; h11 += w1 * j1; h20 += w2 * j0; h21 += w2 * j1; h22 += w2 * j2;
-      h30 += w3 * j0; h31 += w3 * j1; h32 += w3 * j2; h33 += w3 * j3;
-      h40 += w0; h41 += w1; h42 += w2; h43 += w3; h44 += weight;
-      g0 += w0 * residual; g1 += w1 * residual; g2 += w2 * residual; g3 += w3 * residual; g4 += weight * residual;
-      chi2 += weight * residual * residual;
-      ++s.used;
-    }
+  weights_out->resize(n);
+  const double* weight_in = nullptr;
+  if (weights_in != nullptr) {
+    weight_in = weights_in->data();
+  } else {  // this model's own weights
+    for (int k = 0; k < n; ++k)
+      a->own_weight[k] = a->mask[k] / (noise2 + std::max(flux * a->gx[k] * a->gy[k], 0.0) * inv_gain);
+    weight_in = a->own_weight.data();
   }
-  s.hessian << h00, h10, h20, h30, h40,  //
-      h10, h11, h21, h31, h41,           //
-      h20, h21, h22, h32, h42,           //
-      h30, h31, h32, h33, h43,           //
-      h40, h41, h42, h43, h44;
-  s.gradient << g0, g1, g2, g3, g4;
-  s.chi2 = chi2;
-  s.chi2_own = chi2_own;
+  double h[15], g[5];
+  FitState s;
+  AccumulatePixels(n, *a, weight_in, weights_out->data(), flux, background, noise2, inv_gain, h, g, &s.chi2,
+                   &s.chi2_own);
+  s.hessian << h[0], h[1], h[3], h[6], h[10],  //
+      h[1], h[2], h[4], h[7], h[11],           //
+      h[3], h[4], h[5], h[8], h[12],           //
+      h[6], h[7], h[8], h[9], h[13],           //
+      h[10], h[11], h[12], h[13], h[14];
+  s.gradient << g[0], g[1], g[2], g[3], g[4];
+  for (int k = 0; k < n; ++k) s.used += a->mask[k] != 0.0;
   return s;
 }
 
@@ -176,7 +225,16 @@ Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, dou
   p << x_start, y_start, std::max(flux_start, 1e-3), std::clamp(sigma_start, 0.3, 8.0), 0.0;
   Profile1D px, py;
   std::vector<double> weights, trial_weights;  // of the accepted model, of the trial
-  FitState state = Evaluate(w, p, nullptr, &weights, &px, &py);
+  const int n = w.width * w.height;
+  PixelArrays arrays;
+  for (std::vector<double>* v : {&arrays.gx, &arrays.dgx, &arrays.sgx, &arrays.gy, &arrays.dgy, &arrays.sgy, &arrays.value,
+                                 &arrays.mask, &arrays.own_weight})
+    v->resize(n);
+  for (int k = 0; k < n; ++k) {
+    arrays.mask[k] = w.usable[k] ? 1.0 : 0.0;
+    arrays.value[k] = w.usable[k] ? w.value_adu[k] : 0.0;
+  }
+  FitState state = Evaluate(w, p, nullptr, &weights, &px, &py, &arrays);
   Centroid c;
   if (state.used < 6) return c;
   double lambda = 1e-4;
@@ -199,7 +257,7 @@ Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, dou
       break;
     }
     // Current and trial compared under the current model's weights.
-    const FitState next = Evaluate(w, trial, &weights, &trial_weights, &px, &py);
+    const FitState next = Evaluate(w, trial, &weights, &trial_weights, &px, &py, &arrays);
     if (next.chi2 <= state.chi2_own * (1 + 1e-12)) {
       converged = (std::fabs(step[0]) < 2e-4 && std::fabs(step[1]) < 2e-4 && std::fabs(step[3]) < 1e-3) ||
                   state.chi2_own - next.chi2 < 1e-9 * state.chi2_own;

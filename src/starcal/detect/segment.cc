@@ -41,31 +41,34 @@ void Unite(std::vector<Run>& runs, int a, int b) {
 constexpr int kBlock = 32;
 
 // Runs of set bits of one row's mask, appended to `runs` with the box-sum excess at each pixel
-// (box_sum(x) - threshold[x]) giving the run's peak.
+// (box_sum(x) - threshold[x]) giving the run's peak. `active` lists, in increasing order, the
+// words that may be nonzero; all others must be zero.
 template <typename BoxSum>
-void AppendRuns(const uint32_t* mask, int width, int y, const float* threshold, BoxSum box_sum, std::vector<Run>* runs) {
-  const int words = (width + kBlock - 1) / kBlock;
-  int x = 0;
-  while (x < width) {
-    // Next set bit at or after x.
-    int word = x / kBlock;
-    uint32_t bits = word < words ? mask[word] & (~0u << (x % kBlock)) : 0;
-    while (bits == 0 && ++word < words) bits = mask[word];
-    if (bits == 0) return;
-    x = word * kBlock + __builtin_ctz(bits);
-    Run run{y, x, x, static_cast<int>(runs->size()), static_cast<float>(box_sum(x)) - threshold[x], x};
-    // Extend while the next bit is set.
-    while (x + 1 < width && (mask[(x + 1) / kBlock] >> ((x + 1) % kBlock)) & 1u) {
-      ++x;
-      const float excess = static_cast<float>(box_sum(x)) - threshold[x];
-      if (excess > run.peak_excess) {
-        run.peak_excess = excess;
-        run.peak_x = x;
+void AppendRuns(const uint32_t* mask, const std::vector<int>& active, int width, int y, const float* threshold,
+                BoxSum box_sum, std::vector<Run>* runs) {
+  int x = 0;  // columns before x are done
+  for (const int word : active) {
+    const int word_begin = word * kBlock;
+    if (x >= word_begin + kBlock) continue;  // taken by a run from an earlier word
+    uint32_t bits = mask[word] & (x > word_begin ? ~0u << (x - word_begin) : ~0u);
+    while (bits != 0) {
+      x = word_begin + __builtin_ctz(bits);
+      Run run{y, x, x, static_cast<int>(runs->size()), static_cast<float>(box_sum(x)) - threshold[x], x};
+      // Extend while the next bit is set (possibly into the next words).
+      while (x + 1 < width && (mask[(x + 1) / kBlock] >> ((x + 1) % kBlock)) & 1u) {
+        ++x;
+        const float excess = static_cast<float>(box_sum(x)) - threshold[x];
+        if (excess > run.peak_excess) {
+          run.peak_excess = excess;
+          run.peak_x = x;
+        }
       }
+      run.x1 = x;
+      runs->push_back(run);
+      x += 2;  // x + 1 is clear
+      if (x >= word_begin + kBlock) break;
+      bits = mask[word] & (~0u << (x - word_begin));
     }
-    run.x1 = x;
-    runs->push_back(run);
-    x += 2;  // x + 1 is clear
   }
 }
 
@@ -253,7 +256,8 @@ std::vector<Run> ThresholdRunsU16(const image::Image& image, const BackgroundMap
   LinearThreshold thresholds(background, width, 9.0f, static_cast<float>(3.0 * threshold_sigma));
   const int words = (width + kBlock - 1) / kBlock;
   std::vector<uint64_t> candidates((words + 63) / 64);
-  std::vector<uint32_t> mask(words);
+  std::vector<uint32_t> mask(words, 0u);  // zero outside the active words of the current row
+  std::vector<int> active;
   // Vertical sums at [kPad, kPad + width) with zeros around (see CandidateBlocksAvx2).
   constexpr int kPad = 32;
   std::vector<uint16_t> vertical_storage(kPad + words * kBlock + kPad, 0);
@@ -280,20 +284,19 @@ std::vector<Run> ThresholdRunsU16(const image::Image& image, const BackgroundMap
     CandidateBlocksScalar(a, b, c, bound, width, candidates.data());
 #endif
     const int row_begin = static_cast<int>(runs.size());
-    bool any = false;
+    active.clear();
     for (size_t k = 0; k < candidates.size(); ++k) {
       for (uint64_t bits = candidates[k]; bits != 0; bits &= bits - 1) {
         const int word = static_cast<int>(k * 64) + __builtin_ctzll(bits);
         thresholds.Block(y, word, threshold.data());
         mask[word] = ExactBlockU16(a, b, c, threshold.data(), width, word);
-        any = any || mask[word] != 0;
+        if (mask[word] != 0) active.push_back(word);
       }
     }
-    if (any) {
-      // Only candidate blocks were written; clear the others for the scan.
-      for (int word = 0; word < words; ++word)
-        if (!((candidates[word / 64] >> (word % 64)) & 1u)) mask[word] = 0;
-      AppendRuns(mask.data(), width, y, threshold.data(), [a, b, c](int x) { return BoxSumU16(a, b, c, x); }, &runs);
+    if (!active.empty()) {
+      AppendRuns(mask.data(), active, width, y, threshold.data(), [a, b, c](int x) { return BoxSumU16(a, b, c, x); },
+                 &runs);
+      for (const int word : active) mask[word] = 0;  // all zero again for the next row
     }
     JoinRows(&runs, previous_begin, previous_end, row_begin);
     previous_begin = row_begin;
@@ -315,6 +318,7 @@ std::vector<Run> ThresholdRunsF32(const image::Image& image, const BackgroundMap
   std::vector<float> vertical(width);
   const int words = (width + kBlock - 1) / kBlock;
   std::vector<uint32_t> mask(words);
+  std::vector<int> active;
   CombinedRows thresholds(background, 9.0f, static_cast<float>(3.0 * threshold_sigma));
   std::vector<Run> runs;
   int previous_begin = 0, previous_end = 0;
@@ -324,15 +328,14 @@ std::vector<Run> ThresholdRunsF32(const image::Image& image, const BackgroundMap
     const float* v = vertical.data();
     auto box_sum = [v](int x) { return v[x - 1] + v[x] + v[x + 1]; };
     std::fill(mask.begin(), mask.end(), 0u);
-    bool any = false;
     for (int x = 1; x + 1 < width; ++x) {
-      if (box_sum(x) > threshold[x]) {
-        mask[x / kBlock] |= 1u << (x % kBlock);
-        any = true;
-      }
+      if (box_sum(x) > threshold[x]) mask[x / kBlock] |= 1u << (x % kBlock);
     }
+    active.clear();
+    for (int word = 0; word < words; ++word)
+      if (mask[word] != 0) active.push_back(word);
     const int row_begin = static_cast<int>(runs.size());
-    if (any) AppendRuns(mask.data(), width, y, threshold, box_sum, &runs);
+    AppendRuns(mask.data(), active, width, y, threshold, box_sum, &runs);
     JoinRows(&runs, previous_begin, previous_end, row_begin);
     previous_begin = row_begin;
     previous_end = static_cast<int>(runs.size());
