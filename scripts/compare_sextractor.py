@@ -4,19 +4,30 @@
 bench/detect/detect_compare_tool: rendered OG-VT frames with truth, and the real tetra3 frames.
 
   build/bench/detect/detect_compare_tool DIR 3 ../shared/data/real/tetra3
-  /usr/bin/python3 scripts/compare_sextractor.py DIR
+  /usr/bin/python3 scripts/compare_sextractor.py DIR [--tool build/bench/detect/detect_compare_tool]
+                                                     [--repeats 5]
 
-Prints, per tool: single-core time per 5120 x 3840 frame, the centroid error RMS against truth
-for stars of SNR >= 50 (and the completeness at the truth list), and on the real frames the RMS
-difference between starcal's and source-extractor's XWIN centroids on the stars both find.
+Speed is measured side by side: for every frame and repeat, one starcal process
+(`detect_compare_tool --time`: reads the FITS with CFITSIO, detects once on one core, writes a
+CSV), then one source-extractor process (NTHREADS 1) on the same file, then sep in this process.
+Ratios are formed per pair and summarised as best and median over frames and repeats:
+  - source-extractor process wall / starcal process wall (both: read FITS + detect + write);
+  - source-extractor process wall / starcal DetectStars CPU (image in memory; the figure the
+    issue's ">= 40x" was first measured with);
+  - sep CPU / starcal DetectStars CPU (both on an image in memory).
+The load average before and after is printed (the machine may be shared).
+
+Accuracy, per tool: the centroid error RMS against truth for isolated stars of SNR >= 50 (and
+the completeness at the truth list), and on the real frames the RMS difference between
+starcal's and source-extractor's XWIN centroids on the stars both find.
 Coordinates: starcal and sep are 0-based with pixel centres at integers; SExtractor is 1-based.
 """
+import argparse
 import csv
 import glob
 import math
 import os
 import subprocess
-import sys
 import tempfile
 import time
 
@@ -131,32 +142,76 @@ def accuracy(found_xy, truth, snr, min_snr=50.0):
     return rms, len(errors), bright, found10 / max(1, all10)
 
 
+def run_starcal(tool, fits_path, csv_path, fwhm_px=2.0, gain=1.0):
+    """One starcal process on one frame; returns (process wall s, read wall ms, detect CPU ms)."""
+    t0 = time.perf_counter()
+    out = subprocess.run([tool, "--time", fits_path, csv_path, str(fwhm_px), str(gain)], check=True,
+                         capture_output=True, text=True).stdout
+    seconds = time.perf_counter() - t0
+    read_ms, _, detect_cpu_ms, _ = (float(v) for v in out.strip().split(","))
+    return seconds, read_ms, detect_cpu_ms
+
+
+def summary(name, values):
+    v = sorted(values)
+    print(f"{name}: best {v[-1]:.1f}x, median {v[len(v) // 2]:.1f}x, worst {v[0]:.1f}x ({len(v)} pairs)")
+
+
 def main():
-    folder = sys.argv[1]
-    timing = {row["frame"]: float(row["detect_cpu_ms"]) for row in csv.DictReader(open(os.path.join(folder, "starcal_timing.csv")))}
-    print("| frame | tool | time per frame (ms) | centroid RMS vs truth, isolated SNR>=50 (px/axis) | matched isolated SNR>=50 | completeness SNR>=10 |")
-    print("|---|---|---|---|---|---|")
-    ratios_sep, ratios_sex = [], []
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("folder")
+    parser.add_argument("--tool", default=os.path.join(os.path.dirname(__file__), "..", "build", "bench", "detect",
+                                                       "detect_compare_tool"))
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    folder = args.folder
+    load_before = os.getloadavg()
+    ratios_process, ratios_detect, ratios_sep = [], [], []
+    rows = []
     with tempfile.TemporaryDirectory() as work:
-        for fits in sorted(glob.glob(os.path.join(folder, "sim*.fits"))):
+        frames = sorted(glob.glob(os.path.join(folder, "sim*.fits")))
+        for repeat in range(args.repeats):
+            for fits in frames:
+                name = os.path.basename(fits)[:-5]
+                csv_path = os.path.join(work, name + "_timed.csv")
+                starcal_s, read_ms, detect_ms = run_starcal(args.tool, fits, csv_path)
+                sex_xy, _, sex_s = run_sextractor(fits, work)
+                data = read_fits16(fits)
+                sep_xy, _, sep_s = run_sep(data)
+                ratios_process.append(sex_s / starcal_s)
+                ratios_detect.append(1e3 * sex_s / detect_ms)
+                ratios_sep.append(1e3 * sep_s / detect_ms)
+                rows.append((repeat, name, 1e3 * starcal_s, read_ms, detect_ms, 1e3 * sex_s, 1e3 * sep_s))
+                if repeat == 0:
+                    os.replace(csv_path, os.path.join(work, name + "_first.csv"))
+        load_after = os.getloadavg()
+        print(f"load average before {load_before[0]:.2f} {load_before[1]:.2f} {load_before[2]:.2f}, "
+              f"after {load_after[0]:.2f} {load_after[1]:.2f} {load_after[2]:.2f}")
+        print()
+        print("| repeat | frame | starcal process (ms) | of which FITS read (ms) | starcal DetectStars CPU (ms) "
+              "| source-extractor process (ms) | sep CPU (ms) |")
+        print("|---|---|---|---|---|---|---|")
+        for r in rows:
+            print(f"| {r[0]} | {r[1]} | {r[2]:.0f} | {r[3]:.0f} | {r[4]:.1f} | {r[5]:.0f} | {r[6]:.0f} |")
+        print()
+        summary("source-extractor / starcal, process wall (read FITS + detect + write, both)", ratios_process)
+        summary("source-extractor process wall / starcal DetectStars CPU (image in memory)", ratios_detect)
+        summary("sep CPU / starcal DetectStars CPU (both in memory)", ratios_sep)
+        print()
+        print("| frame | tool | centroid RMS vs truth, isolated SNR>=50 (px/axis) | matched isolated SNR>=50 "
+              "| completeness SNR>=10 |")
+        print("|---|---|---|---|---|")
+        for fits in frames:
             name = os.path.basename(fits)[:-5]
             truth = read_csv(os.path.join(folder, name + "_truth.csv"))
             snr = truth_snr(truth)
-            ours = read_csv(os.path.join(folder, name + "_starcal.csv"))
+            ours = read_csv(os.path.join(work, name + "_first.csv"))
             ours_xy = [(d["x_px"], d["y_px"]) for d in ours]
-            data = read_fits16(fits)
-            sep_xy, _, sep_s = run_sep(data)
-            sex_xy, _, sex_s = run_sextractor(fits, work)
-            t_ours = timing[name]
-            for tool, xy, ms in (("starcal", ours_xy, t_ours), ("sep", sep_xy.tolist(), 1e3 * sep_s),
-                                 ("source-extractor", sex_xy.tolist(), 1e3 * sex_s)):
+            sep_xy, _, _ = run_sep(read_fits16(fits))
+            sex_xy, _, _ = run_sextractor(fits, work)
+            for tool, xy in (("starcal", ours_xy), ("sep", sep_xy.tolist()), ("source-extractor", sex_xy.tolist())):
                 rms, n, bright, completeness = accuracy(xy, truth, snr)
-                print(f"| {name} | {tool} | {ms:.1f} | {rms:.4f} | {n}/{bright} | {completeness:.4f} |")
-            ratios_sep.append(1e3 * sep_s / t_ours)
-            ratios_sex.append(1e3 * sex_s / t_ours)
-        print()
-        print(f"speed ratio sep/starcal: {np.mean(ratios_sep):.1f}x, source-extractor/starcal: {np.mean(ratios_sex):.1f}x "
-              "(sep CPU time in process; source-extractor wall time of the process incl. FITS reading)")
+                print(f"| {name} | {tool} | {rms:.4f} | {n}/{bright} | {completeness:.4f} |")
         print()
         print("| real frame | starcal stars | source-extractor stars | common clean | RMS difference (px/axis) |")
         print("|---|---|---|---|---|")
