@@ -9,7 +9,7 @@ Needs the Debian packages astrometry.net and astrometry-data-tycho2-10-19 (index
 Steps:
 1. writes the manifest (scripts/real_tetra3_manifest.py), builds the pattern database once
    (`starcal catalog build`), runs `starcal identify` (blind solution, timed) and
-   `starcal run --distortion-degree 3 --holdout` (calibration + leave-one-frame-out);
+   `starcal calibrate --holdout` with --calibrate-args (calibration + leave-one-frame-out);
 2. for each frame and SIP order, runs solve-field on an xylist of starcal's identified stars
    (the same centroids, so the star set is like-for-like: solve-field matches a subset of them to
    Tycho-2 and fits its WCS + SIP to that subset), and once on the image itself (its own source
@@ -139,6 +139,9 @@ def main():
     ap.add_argument("--orders", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--skip-image-solve", action="store_true", help="no solve-field run on the images")
     ap.add_argument("--reuse", action="store_true", help="reuse solve-field outputs of an earlier run (no timing)")
+    ap.add_argument("--calibrate-args", default="--distortion-degree 3",
+                    help="options of `starcal calibrate --holdout` (e.g. add --refraction estimate)")
+    ap.add_argument("--tag", default="", help="suffix of the run folder and comparison file (several settings)")
     a = ap.parse_args()
     kind = "jpeg" if a.jpeg else "tiff"
     work = os.path.abspath(a.work)
@@ -151,10 +154,10 @@ def main():
         out, dt = run([a.starcal, "catalog", "build", "--camera", str(WIDTH), str(HEIGHT), str(PITCH_UM), "35",
                        "--epoch-jyear", "2019.57", "--out", db])
         print(out.strip(), f"[{dt:.1f} s wall]")
-    ident_dir, run_dir = os.path.join(work, f"identify_{kind}"), os.path.join(work, f"run_{kind}")
+    ident_dir, run_dir = os.path.join(work, f"identify_{kind}"), os.path.join(work, f"run_{kind}{a.tag}")
     _, t_identify = run([a.starcal, "identify", manifest, "--out", ident_dir, "--threads", "1", "--quiet"])
-    out, t_run = run([a.starcal, "run", manifest, "--out", run_dir, "--distortion-degree", "3", "--holdout",
-                      "--quiet"])
+    out, t_run = run([a.starcal, "calibrate", manifest, "--out", run_dir, "--holdout", "--quiet"]
+                     + a.calibrate_args.split())
     print(out.strip())
     ident = {r["frame_id"]: r for r in read_csv(os.path.join(ident_dir, "frames.csv"))}
     stars = read_csv(os.path.join(run_dir, "stars.csv"))
@@ -290,7 +293,8 @@ def main():
                         "starcal_heldout_rms_px": math.sqrt(sc / n) if n else None}
         summary[str(order)] = s
     result["pooled"] = summary
-    with open(os.path.join(work, f"comparison_{kind}.json"), "w") as f:
+    result["calibrate_args"] = a.calibrate_args
+    with open(os.path.join(work, f"comparison_{kind}{a.tag}.json"), "w") as f:
         json.dump(result, f, indent=2)
 
     print(f"\n| frame | stars | starcal held-out (all kept) px | "

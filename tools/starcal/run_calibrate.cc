@@ -31,6 +31,9 @@ struct CalibrateArgs {
   double outlier_sigma = 5.0;
   bool per_series = true;
   bool holdout = false;
+  std::string refraction = "none";  // none | estimate (ground frames without a site)
+  double sigma_floor_px = 0.0;      // joint fit: per-star sigma floor (px)
+  int pixel_phase = 0;              // joint fit: pixel-phase harmonics per axis (0 = off)
   IdentifyArgs id;
 };
 
@@ -50,6 +53,16 @@ void AddCalibrateArgs(CLI::App* sub, CalibrateArgs* a) {
   sub->add_flag("--holdout", a->holdout,
                 "Also cross-validate: per frame, calibrate on the others and fit it with that calibration "
                 "fixed (holdout.csv, holdout.json, holdout_stars.csv)");
+  sub->add_option("--refraction", a->refraction,
+                  "estimate: fit one zenith and refraction constant shared by all frames (ground frames "
+                  "whose manifest has no site; joint method)")
+      ->check(CLI::IsMember({"none", "estimate"}))->capture_default_str();
+  sub->add_option("--sigma-floor-px", a->sigma_floor_px,
+                  "Joint fit: added in quadrature to each star's centroid sigma (px)")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+  sub->add_option("--pixel-phase", a->pixel_phase,
+                  "Joint fit: estimate the centroids' pixel-phase (S-curve) bias with this many harmonics per axis")
+      ->check(CLI::Range(0, 8))->capture_default_str();
   sub->add_option("--truth", a->truth, "truth.json of a simulation: writes accuracy.json")->check(CLI::ExistingFile);
   AddIdentifyArgs(sub, &a->id);
 }
@@ -108,11 +121,18 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
       o.distortion_degree = a.degree;
       o.loss = a.loss;
       o.outlier_threshold = a.outlier_sigma;
+      o.refraction.estimate = a.refraction == "estimate";
+      if (o.refraction.estimate && m.site)
+        throw OptionsError("--refraction estimate: the manifest gives a site, whose refraction is already applied");
+      o.sigma_floor_px = a.sigma_floor_px;
+      o.pixel_phase_harmonics = a.pixel_phase;
       // One Ceres thread: its multi-threaded cost/gradient/Schur sums depend on the thread
       // schedule, which changed the last digits of calibration.json between --threads 1 and 2.
       o.num_threads = 1;
       return calibrate::CalibrateJoint(fr, sensor, f0, o);
     }
+    if (a.refraction == "estimate") throw OptionsError("--refraction estimate needs --method joint");
+    if (a.pixel_phase > 0) throw OptionsError("--pixel-phase needs --method joint");
     calibrate::StepwiseOptions o;
     o.distortion_degree = a.degree;
     o.iterations = a.stepwise_iterations;

@@ -136,6 +136,24 @@ json CalibrationJson(const CalibrationResult& r, const std::vector<CalibrationFr
   }
   cov["matrix"] = rows;
   j["covariance"] = cov;
+  if (r.refraction.estimated) {
+    // Estimated from the stars (refraction_model.h): a property of the data set's site and
+    // atmosphere, not of the camera; the camera above is what remains once it is modelled.
+    j["refraction"] = {{"model", "dzeta = A tan(zeta) + B tan^3(zeta), zenith shared by all frames"},
+                       {"zenith_ra_deg", r.refraction.ZenithRaDeg()},
+                       {"zenith_dec_deg", r.refraction.ZenithDecDeg()},
+                       {"zenith_sigma_deg", r.refraction.sigma_zenith_rad * kRadToDeg},
+                       {"a_arcsec", r.refraction.a_rad * kRadToArcsec},
+                       {"a_sigma_arcsec", r.refraction.sigma_a_rad * kRadToArcsec},
+                       {"b_arcsec", r.refraction.b_rad * kRadToArcsec},
+                       {"b_sigma_arcsec", r.refraction.sigma_b_rad * kRadToArcsec}};
+  }
+  if (r.pixel_phase.estimated) {
+    // Centroid bias of the measuring chain (pixel_phase.h), not part of the camera model.
+    j["pixel_phase"] = {{"model", "x_true = x + sum_k a_k sin(2 pi k (x - round(x))), y likewise"},
+                        {"x_sin_px", r.pixel_phase.x_sin_px}, {"x_sigma_px", r.pixel_phase.x_sigma_px},
+                        {"y_sin_px", r.pixel_phase.y_sin_px}, {"y_sigma_px", r.pixel_phase.y_sigma_px}};
+  }
   json fit;
   fit["method"] = r.method;
   fit["observations"] = r.fit.observations;

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "starcal/calibrate/calibration_frame.h"
+#include "starcal/calibrate/pixel_phase.h"
+#include "starcal/calibrate/refraction_model.h"
 #include "starcal/camera/camera_model.h"
 
 namespace starcal::calibrate {
@@ -26,6 +28,12 @@ struct CalibrationResult {
   std::vector<FrameSolution> frames;        // same order as the input frames
   std::vector<StarSolution> stars;          // every star of every frame, frame-major
   FitStatistics fit;
+  // Refraction estimated from the stars (joint fit with JointOptions::refraction.estimate);
+  // `estimated` false otherwise. Star directions of the frames are unrefracted; apply it to them.
+  RefractionEstimate refraction;
+  // Pixel-phase centroid bias (JointOptions::pixel_phase_harmonics > 0); applies to centroids of
+  // the same detector and centroider (the frames' measured_px), not to the camera model.
+  PixelPhaseCorrection pixel_phase;
   nlohmann::json details;                   // method-specific tables (stepwise per-frame fits)
 };
 

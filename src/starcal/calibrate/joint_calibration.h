@@ -8,6 +8,7 @@
 
 #include "starcal/calibrate/calibration_frame.h"
 #include "starcal/calibrate/calibration_result.h"
+#include "starcal/calibrate/refraction_model.h"
 #include "starcal/camera/sensor_geometry.h"
 
 namespace starcal::calibrate {
@@ -20,9 +21,18 @@ struct JointOptions {
   double outlier_threshold = 5.0;     // stars beyond this many robust sigmas are rejected
   int outlier_rounds = 3;             // reject-and-refit rounds
   double default_sigma_um = 0.3;      // 1-sigma per axis when a star has no sigma (um)
+  // Added in quadrature to each star's centroid sigma (px): errors the detector does not know
+  // (seeing, catalogue positions), so bright stars with tiny formal sigmas do not dominate.
+  double sigma_floor_px = 0.0;
+  // Pixel-phase (S-curve) centroid bias, pixel_phase.h: 0 = off, K = harmonics per axis fitted
+  // jointly (needs distortion_degree >= 1). The result's `pixel_phase` holds the estimate.
+  int pixel_phase_harmonics = 0;
   int min_stars_per_frame = 6;        // frames with fewer used stars are dropped
   int max_iterations = 50;            // Ceres iterations per round
   int num_threads = 1;                // Ceres threads
+  // Ground frames without a site: estimate one shared zenith and refraction law (off by default;
+  // refraction_model.h). The result's `refraction` holds the estimate.
+  RefractionFitOptions refraction;
   bool IsValid(std::string* error) const;
 };
 

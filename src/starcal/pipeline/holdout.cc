@@ -208,8 +208,16 @@ HoldoutSummary RunHoldout(const std::vector<calibrate::CalibrationFrame>& frames
     fold.x0_px = cal.camera.principal_point_px().x();
     fold.y0_px = cal.camera.principal_point_px().y();
     fold.training_rms_px = cal.fit.residual_rms_um * 1e-3 / pitch_mm;
+    // The fold's refraction estimate (same site and epoch) applies to the held-out frame too.
+    calibrate::CalibrationFrame heldout = frames[k];
+    fold.refraction = cal.refraction;
+    // Likewise the centroid pixel-phase correction (same detector and centroider).
+    for (auto& o : heldout.stars) {
+      o.direction_icrs = cal.refraction.Apply(o.direction_icrs);
+      o.measured_px = cal.pixel_phase.CorrectPx(o.measured_px);
+    }
     const calibrate::CalibrationResult test =
-        SolveAttitudesWithFixedCamera({frames[k]}, cal.camera, options.outlier_sigma, options.sigma_floor_px);
+        SolveAttitudesWithFixedCamera({heldout}, cal.camera, options.outlier_sigma, options.sigma_floor_px);
     const auto& sol = test.frames.front();
     if (!sol.used) {
       fold.reason = "held-out attitude: " + sol.reason;
@@ -242,7 +250,8 @@ HoldoutSummary RunHoldout(const std::vector<calibrate::CalibrationFrame>& frames
 
 std::string HoldoutCsv(const HoldoutSummary& s) {
   CsvWriter w({"fold", "frame_id", "f_mm", "x0_px", "y0_px", "heldout_rms_px", "stars",
-               "training_rms_px", "stars_rejected", "status", "reason"});
+               "training_rms_px", "stars_rejected", "status", "reason", "refraction_a_arcsec",
+               "zenith_ra_deg", "zenith_dec_deg"});
   for (const auto& f : s.folds) {
     w.Add(f.fold).Add(f.frame_id);
     if (f.ok)
@@ -251,6 +260,11 @@ std::string HoldoutCsv(const HoldoutSummary& s) {
       w.Add(NAN).Add(NAN).Add(NAN).Add(NAN);
     w.Add(f.stars).Add(f.ok ? f.training_rms_px : NAN).Add(f.stars_rejected);
     w.Add(f.ok ? "ok" : "failed").Add(f.reason);
+    if (f.ok && f.refraction.estimated) {
+      w.Add(f.refraction.a_rad * kRadToArcsec).Add(f.refraction.ZenithRaDeg()).Add(f.refraction.ZenithDecDeg());
+    } else {
+      w.Add(NAN).Add(NAN).Add(NAN);
+    }
     w.EndRow();
   }
   return w.text();
@@ -270,6 +284,12 @@ nlohmann::json HoldoutJson(const HoldoutSummary& s) {
       j["heldout_rms_px"] = f.heldout_rms_px;
       j["stars"] = f.stars;
       j["stars_rejected"] = f.stars_rejected;
+      if (f.refraction.estimated) {
+        j["refraction"] = {{"zenith_ra_deg", f.refraction.ZenithRaDeg()},
+                           {"zenith_dec_deg", f.refraction.ZenithDecDeg()},
+                           {"a_arcsec", f.refraction.a_rad * kRadToArcsec},
+                           {"b_arcsec", f.refraction.b_rad * kRadToArcsec}};
+      }
     }
     folds.push_back(j);
   }

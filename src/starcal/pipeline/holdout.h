@@ -51,6 +51,9 @@ struct HoldoutFold {
   double heldout_rms_px = 0.0;      // per-axis residual RMS of the held-out frame (px)
   int stars = 0;                    // held-out stars kept
   int stars_rejected = 0;           // held-out stars beyond outlier_sigma
+  // Refraction estimated by the fold's calibration (estimated = false without); it is applied to
+  // the held-out frame's star directions before its attitude fit.
+  calibrate::RefractionEstimate refraction;
   Eigen::Quaterniond cam_from_icrs = Eigen::Quaterniond::Identity();  // held-out attitude
   std::vector<calibrate::StarSolution> heldout_stars;  // per-star outcome, frame = fold
 };

@@ -1,0 +1,422 @@
+#pragma once
+// Internal to the calibrate module: the solver behind CalibrateJoint (joint_calibration.h).
+// One Ceres problem over all frames: per-series intrinsics, one gauge-fixed distortion (plus the
+// optional pixel-phase coefficients, pixel_phase.h) shared by all frames, one attitude per frame,
+// and optionally one refraction law with its zenith (refraction_model.h).
+#include <ceres/ceres.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "starcal/calibrate/frame_fit.h"
+#include "starcal/calibrate/joint_calibration.h"
+#include "starcal/calibrate/refraction_search.h"
+#include "starcal/calibrate/robust_stats.h"
+#include "starcal/calibrate/star_cost.h"
+#include "starcal/camera/gauge.h"
+#include "starcal/camera/polynomial_distortion.h"
+#include "starcal/core/error.h"
+#include "starcal/core/units.h"
+
+namespace starcal::calibrate::internal {
+
+// One star prepared for the solver.
+constexpr double kStandardRefractionArcsec = 58.0;     // A at sea level, 15 C (start value)
+constexpr double kMaxSearchJacobianEntries = 6e7;     // dense zenith-search Jacobian limit
+
+struct PreparedStar {
+  int frame;
+  int star;
+  Eigen::Vector2d measured_mm;
+  double sigma_mm;
+  bool used = true;
+};
+
+class JointSolver {
+ public:
+  JointSolver(const std::vector<CalibrationFrame>& frames, const camera::SensorGeometry& sensor,
+              double f0, const JointOptions& options)
+      : frames_(frames), sensor_(sensor), options_(options) {
+    for (const auto& fr : frames) {
+      if (!series_index_.count(fr.series)) {
+        const int k = static_cast<int>(series_names_.size());
+        series_index_[fr.series] = options.intrinsics_per_series ? k : 0;
+        if (options.intrinsics_per_series || series_names_.empty()) series_names_.push_back(fr.series);
+        else series_names_[0] = "all";
+      }
+    }
+    intrinsics_.assign(series_names_.size(), {0.0, 0.0, f0});
+    quats_.resize(frames.size());
+    frame_used_.assign(frames.size(), true);
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const Eigen::Quaterniond q = frames[i].cam_from_icrs.normalized();
+      quats_[i] = {q.w(), q.x(), q.y(), q.z()};
+    }
+    const double pitch_mm = sensor.pixel_pitch_um * 1e-3;
+    sigma_known_ = true;
+    for (size_t i = 0; i < frames.size(); ++i)
+      for (size_t j = 0; j < frames[i].stars.size(); ++j) {
+        const auto& o = frames[i].stars[j];
+        PreparedStar p;
+        p.frame = static_cast<int>(i);
+        p.star = static_cast<int>(j);
+        p.measured_mm = sensor.SensorMmFromPixel(o.measured_px);
+        if (o.sigma_px > 0) {
+          p.sigma_mm = std::hypot(o.sigma_px, options.sigma_floor_px) * pitch_mm;
+        } else {
+          p.sigma_mm = options.default_sigma_um * 1e-3;
+          sigma_known_ = false;
+        }
+        stars_.push_back(p);
+        directions_.push_back(o.direction_icrs);
+      }
+    refracted_ = directions_;
+    norm_radius_mm_ = sensor.NormalisationRadiusMm();
+  }
+
+  // Runs a fit at the given distortion degree (0 = pinhole) with outlier rounds.
+  void Fit(int degree, int outlier_rounds) {
+    SetDegree(degree);
+    for (int round = 0; round <= outlier_rounds; ++round) {
+      SolveOnce();
+      if (round == outlier_rounds || !RejectOutliers()) break;
+    }
+  }
+
+  int degree() const { return degree_; }
+
+  // Switches the refraction estimate on from the options' start or a search of the sphere around
+  // the current (refraction-free) solution; then refits with outlier rounds. Throws SolveError
+  // when no zenith above every star's horizon explains the residuals.
+  void FitRefraction(int outlier_rounds) {
+    const RefractionFitOptions& ro = options_.refraction;
+    Eigen::Vector3d z = ro.zenith_start_icrs;
+    double a = ro.a_start_arcsec * kArcsecToRad;
+    if (z.norm() == 0) {
+      const ZenithSearchResult found = SearchForZenith();
+      if (!found.found) throw SolveError("refraction: no zenith above every star's horizon fits the residuals");
+      z = found.zenith_icrs;
+      if (a == 0) a = found.a_rad;
+      search_ = found;
+    } else if (a == 0) {
+      a = kStandardRefractionArcsec * kArcsecToRad;
+    }
+    zenith_ = {z.x(), z.y(), z.z()};
+    refraction_ab_ = {a, ro.b_start_arcsec * kArcsecToRad};
+    refraction_active_ = true;
+    UpdateRefracted();
+    for (int round = 0; round <= outlier_rounds; ++round) {
+      SolveOnce();
+      if (round == outlier_rounds || !RejectOutliers()) break;
+    }
+  }
+
+  // The current refraction estimate (estimated = false when off); sigmas are set by Finish.
+  RefractionEstimate Refraction() const {
+    RefractionEstimate e;
+    if (!refraction_active_) return e;
+    e.estimated = true;
+    e.zenith_icrs = Eigen::Vector3d(zenith_[0], zenith_[1], zenith_[2]).normalized();
+    e.a_rad = refraction_ab_[0];
+    e.b_rad = refraction_ab_[1];
+    return e;
+  }
+  std::vector<std::array<double, 3>>& intrinsics() { return intrinsics_; }
+
+  // Unwhitened residual (mm) of star k at the current solution.
+  Eigen::Vector2d ResidualMm(size_t k) const {
+    const auto& p = stars_[k];
+    const StarCost cost = CostFor(k, 1.0);
+    const double* params[3] = {quats_[p.frame].data(), intrinsics_[series_index_.at(frames_[p.frame].series)].data(),
+                               coeffs_.data()};
+    Eigen::Vector2d r;
+    cost.Evaluate(params, r.data(), nullptr);
+    return r;
+  }
+
+  void Finish(CalibrationResult* result);
+
+  // Residuals (um) of every star with the best pinhole model (no distortion): per-series
+  // x0, y0, f and per-frame attitudes, alternating per-frame attitude fits and a linear fit
+  // of x0, y0, f, started from the current solution; NaN for stars of unused frames.
+  std::vector<Eigen::Vector2d> PinholeResidualsUm() const {
+    std::vector<std::array<double, 4>> quats = quats_;
+    std::vector<std::array<double, 3>> intr = intrinsics_;
+    const size_t nf = frames_.size();
+    std::vector<std::vector<size_t>> stars_of(nf);
+    for (size_t k = 0; k < stars_.size(); ++k)
+      if (stars_[k].used && frame_used_[stars_[k].frame]) stars_of[stars_[k].frame].push_back(k);
+    auto rotation = [&](size_t i) {
+      return Eigen::Quaterniond(quats[i][0], quats[i][1], quats[i][2], quats[i][3]).normalized();
+    };
+    for (int round = 0; round < 4; ++round) {
+      for (size_t i = 0; i < nf; ++i) {
+        if (stars_of[i].size() < 3) continue;
+        FrameFitInput in;
+        for (size_t k : stars_of[i]) {
+          in.measured_mm.push_back(stars_[k].measured_mm);
+          in.directions_icrs.push_back(refracted_[k]);
+          in.sigma_mm.push_back(stars_[k].sigma_mm);
+        }
+        const auto& si = intr[series_index_.at(frames_[i].series)];
+        const FrameFitResult fit = FitFrame(in, rotation(i), si[0], si[1], si[2], false, false);
+        if (fit.ok) quats[i] = {fit.cam_from_icrs.w(), fit.cam_from_icrs.x(), fit.cam_from_icrs.y(), fit.cam_from_icrs.z()};
+      }
+      std::vector<Eigen::Matrix3d> ata(intr.size(), Eigen::Matrix3d::Zero());
+      std::vector<Eigen::Vector3d> atb(intr.size(), Eigen::Vector3d::Zero());
+      for (size_t i = 0; i < nf; ++i) {
+        const Eigen::Matrix3d r = rotation(i).toRotationMatrix();
+        const int s = series_index_.at(frames_[i].series);
+        for (size_t k : stars_of[i]) {
+          const Eigen::Vector3d v = r * refracted_[k];
+          const double w = 1.0 / (stars_[k].sigma_mm * stars_[k].sigma_mm);
+          // u = u0 + f X/Z and v = v0 + f Y/Z: linear in (u0, v0, f).
+          const Eigen::Vector3d ju(1, 0, v.x() / v.z()), jv(0, 1, v.y() / v.z());
+          ata[s] += w * (ju * ju.transpose() + jv * jv.transpose());
+          atb[s] += w * (ju * stars_[k].measured_mm.x() + jv * stars_[k].measured_mm.y());
+        }
+      }
+      for (size_t s = 0; s < intr.size(); ++s) {
+        if (ata[s].determinant() <= 0) continue;
+        const Eigen::Vector3d x = ata[s].ldlt().solve(atb[s]);
+        intr[s] = {x[0], x[1], x[2]};
+      }
+    }
+    std::vector<Eigen::Vector2d> out(stars_.size(), Eigen::Vector2d::Constant(NAN));
+    for (size_t k = 0; k < stars_.size(); ++k) {
+      const auto& p = stars_[k];
+      if (!frame_used_[p.frame]) continue;
+      const auto& si = intr[series_index_.at(frames_[p.frame].series)];
+      const Eigen::Vector3d v = rotation(p.frame) * refracted_[k];
+      out[k] = (p.measured_mm - Eigen::Vector2d(si[0], si[1]) - si[2] * v.head<2>() / v.z()) * 1e3;
+    }
+    return out;
+  }
+
+  std::vector<PreparedStar> stars_;
+  std::vector<bool> frame_used_;
+  int iterations_ = 0;
+
+ private:
+  // The cost of star k with the given sigma (mm) at the current degree.
+  StarCost CostFor(size_t k, double sigma_mm) const {
+    const auto& p = stars_[k];
+    return StarCost(p.measured_mm, refracted_[k], sigma_mm,
+                    degree_ > 0 ? rows_.data() + k * 2 * num_free_ : nullptr, num_free_);
+  }
+
+  void SetDegree(int degree) {
+    degree_ = degree;
+    if (degree > 0) {
+      gauge_ = std::make_unique<camera::GaugeFixedPolynomial>(degree, sensor_);
+      num_dist_ = gauge_->num_free();
+      // The pixel-phase coefficients (px) follow the distortion's in the same block: per star
+      // their rows are the phase basis in um (pitch x sin(2 pi k phi)), x row then y row.
+      const int kp = options_.pixel_phase_harmonics;
+      num_free_ = num_dist_ + 2 * kp;
+      coeffs_.assign(num_free_, 0.0);
+      rows_.assign(stars_.size() * 2 * num_free_, 0.0);
+      std::vector<double> mono(gauge_->num_terms()), dist_rows(2 * num_dist_), basis(kp + 1);
+      for (size_t k = 0; k < stars_.size(); ++k) {
+        camera::PolynomialDistortion::BasisValues(degree, stars_[k].measured_mm.x() / norm_radius_mm_,
+                                                  stars_[k].measured_mm.y() / norm_radius_mm_, mono.data());
+        StarCost::DistortionRows(mono.data(), gauge_->full_from_free(), dist_rows.data());
+        double* row_x = rows_.data() + k * 2 * num_free_;
+        double* row_y = row_x + num_free_;
+        std::copy(dist_rows.begin(), dist_rows.begin() + num_dist_, row_x);
+        std::copy(dist_rows.begin() + num_dist_, dist_rows.end(), row_y);
+        const Eigen::Vector2d& px = frames_[stars_[k].frame].stars[stars_[k].star].measured_px;
+        PixelPhaseCorrection::Basis(px.x(), kp, basis.data());
+        for (int h = 0; h < kp; ++h) row_x[num_dist_ + h] = basis[h] * sensor_.pixel_pitch_um;
+        PixelPhaseCorrection::Basis(px.y(), kp, basis.data());
+        for (int h = 0; h < kp; ++h) row_y[num_dist_ + kp + h] = basis[h] * sensor_.pixel_pitch_um;
+      }
+    } else {
+      gauge_.reset();
+      num_free_ = 0;
+      num_dist_ = 0;
+      rows_.clear();
+      coeffs_.assign(1, 0.0);
+    }
+  }
+
+  void SolveOnce() {
+    ceres::Problem::Options popts;
+    popts.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+    popts.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(popts);
+    // Frames with too few used stars are left out.
+    std::vector<int> count(frames_.size(), 0);
+    for (const auto& p : stars_)
+      if (p.used) ++count[p.frame];
+    for (size_t i = 0; i < frames_.size(); ++i)
+      frame_used_[i] = count[i] >= options_.min_stars_per_frame;
+    auto* ordering = new ceres::ParameterBlockOrdering;
+    for (size_t k = 0; k < stars_.size(); ++k) {
+      const auto& p = stars_[k];
+      if (!p.used || !frame_used_[p.frame]) continue;
+      ceres::LossFunction* loss = nullptr;
+      if (options_.loss == "huber") loss = new ceres::HuberLoss(options_.loss_scale);
+      else if (options_.loss == "cauchy") loss = new ceres::CauchyLoss(options_.loss_scale);
+      double* q = quats_[p.frame].data();
+      double* in = intrinsics_[series_index_.at(frames_[p.frame].series)].data();
+      if (refraction_active_) {
+        auto* cost = new RefractedStarCost(p.measured_mm, directions_[k], p.sigma_mm,
+                                           degree_ > 0 ? rows_.data() + k * 2 * num_free_ : nullptr, num_free_);
+        std::vector<double*> blocks = {q, in};
+        if (degree_ > 0) blocks.push_back(coeffs_.data());
+        blocks.push_back(zenith_.data());
+        blocks.push_back(refraction_ab_.data());
+        problem.AddResidualBlock(cost, loss, blocks);
+        continue;
+      }
+      auto* cost = new StarCost(CostFor(k, p.sigma_mm));
+      if (degree_ > 0) problem.AddResidualBlock(cost, loss, q, in, coeffs_.data());
+      else problem.AddResidualBlock(cost, loss, q, in);
+    }
+    if (refraction_active_ && problem.HasParameterBlock(zenith_.data())) {
+      problem.SetManifold(zenith_.data(), new ceres::SphereManifold<3>);
+      if (!options_.refraction.fit_b) problem.SetManifold(refraction_ab_.data(), new ceres::SubsetManifold(2, {1}));
+      ordering->AddElementToGroup(zenith_.data(), 1);
+      ordering->AddElementToGroup(refraction_ab_.data(), 1);
+    }
+    for (size_t i = 0; i < frames_.size(); ++i)
+      if (frame_used_[i] && problem.HasParameterBlock(quats_[i].data())) {
+        problem.SetManifold(quats_[i].data(), new ceres::QuaternionManifold);
+        ordering->AddElementToGroup(quats_[i].data(), 0);
+      }
+    for (auto& in : intrinsics_)
+      if (problem.HasParameterBlock(in.data())) ordering->AddElementToGroup(in.data(), 1);
+    if (degree_ > 0 && problem.HasParameterBlock(coeffs_.data()))
+      ordering->AddElementToGroup(coeffs_.data(), 1);
+    if (problem.NumResidualBlocks() == 0) {
+      delete ordering;
+      throw SolveError("no frame has enough identified stars to calibrate");
+    }
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_SCHUR;
+    so.linear_solver_ordering.reset(ordering);
+    so.max_num_iterations = options_.max_iterations;
+    so.num_threads = options_.num_threads;
+    so.function_tolerance = 1e-7;  // relative: 1e-7 of chi2 is far below any parameter sigma
+    so.gradient_tolerance = 1e-12;
+    so.parameter_tolerance = 1e-9;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    iterations_ += static_cast<int>(summary.iterations.size());
+    if (std::getenv("STARCAL_TRACE_SOLVER")) std::fprintf(stderr, "joint degree %d: %s\n", degree_, summary.BriefReport().c_str());
+    if (!summary.IsSolutionUsable()) throw SolveError("joint fit failed: " + summary.message);
+    UpdateRefracted();
+  }
+
+  // The refracted direction of every star at the current refraction estimate.
+  void UpdateRefracted() {
+    if (!refraction_active_) return;
+    const RefractionEstimate est = Refraction();
+    for (size_t k = 0; k < stars_.size(); ++k) refracted_[k] = est.Apply(directions_[k]);
+  }
+
+  // Marks stars beyond the threshold (robust sigma of whitened residuals) as unused; true if
+  // anything changed.
+  bool RejectOutliers() {
+    std::vector<double> norms;
+    std::vector<double> all(stars_.size(), 0.0);
+    for (size_t k = 0; k < stars_.size(); ++k) {
+      if (!frame_used_[stars_[k].frame]) continue;
+      const double n = ResidualMm(k).norm() / stars_[k].sigma_mm;
+      all[k] = n;
+      if (stars_[k].used) norms.push_back(n);
+    }
+    if (norms.size() < 10) return false;
+    // For a 2-D Gaussian the norm's median is sigma * sqrt(2 ln 2).
+    const double sigma = Median(norms) / std::sqrt(2.0 * std::log(2.0));
+    bool changed = false;
+    for (size_t k = 0; k < stars_.size(); ++k) {
+      if (!frame_used_[stars_[k].frame]) continue;
+      const bool keep = all[k] <= options_.outlier_threshold * sigma;
+      if (keep != stars_[k].used) {
+        stars_[k].used = keep;
+        changed = true;
+      }
+    }
+    return changed;
+  }
+
+  const std::vector<CalibrationFrame>& frames_;
+  camera::SensorGeometry sensor_;
+  JointOptions options_;
+  std::map<std::string, int> series_index_;
+  std::vector<std::string> series_names_;
+  std::vector<std::array<double, 3>> intrinsics_;
+  std::vector<std::array<double, 4>> quats_;
+  std::vector<double> coeffs_;
+  std::vector<double> rows_;  // per star the 2 x num_free distortion rows (StarCost)
+  std::unique_ptr<camera::GaugeFixedPolynomial> gauge_;
+  int degree_ = 0;
+  int num_free_ = 0;  // distortion (num_dist_) + pixel-phase coefficients
+  int num_dist_ = 0;  // free distortion coordinates
+  double norm_radius_mm_ = 1.0;
+  bool sigma_known_ = true;
+  std::vector<Eigen::Vector3d> directions_;  // per star: unrefracted direction (ICRS axes)
+  std::vector<Eigen::Vector3d> refracted_;   // per star: direction at the current refraction
+  bool refraction_active_ = false;
+  std::array<double, 3> zenith_ = {0, 0, 1};      // unit vector, ICRS axes
+  std::array<double, 2> refraction_ab_ = {0, 0};  // A, B (rad)
+
+ public:
+  ZenithSearchResult search_;                // the zenith search, when one was run
+
+ private:
+  // The linearised problem around the current solution and the zenith search on it.
+  ZenithSearchResult SearchForZenith() const {
+    std::vector<int> column_of_frame(frames_.size(), -1);
+    int m = 0;
+    for (size_t i = 0; i < frames_.size(); ++i)
+      if (frame_used_[i]) {
+        column_of_frame[i] = m;
+        m += 3;
+      }
+    const int intrinsics_col = m;
+    const int nc = degree_ > 0 ? num_free_ : 0;
+    m += 3 * static_cast<int>(intrinsics_.size()) + nc;
+    std::vector<size_t> used;
+    for (size_t k = 0; k < stars_.size(); ++k)
+      if (stars_[k].used && frame_used_[stars_[k].frame]) used.push_back(k);
+    if (static_cast<double>(2 * used.size()) * m > kMaxSearchJacobianEntries)
+      throw SolveError(fmt::format("refraction: {} stars x {} parameters is too large for the zenith search; "
+                                   "give a zenith start", used.size(), m));
+    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(2 * used.size(), m);
+    Eigen::VectorXd r(2 * used.size());
+    std::vector<ZenithSearchStar> search_stars;
+    for (size_t row = 0; row < used.size(); ++row) {
+      const size_t k = used[row];
+      const auto& p = stars_[k];
+      const int s = series_index_.at(frames_[p.frame].series);
+      Eigen::Vector2d res;
+      Eigen::MatrixXd jt;
+      CostFor(k, p.sigma_mm).EvaluateTangent(quats_[p.frame].data(), intrinsics_[s].data(), coeffs_.data(), &res, &jt);
+      r.segment<2>(2 * row) = res;
+      j.block<2, 3>(2 * row, column_of_frame[p.frame]) = jt.leftCols<3>();
+      j.block<2, 3>(2 * row, intrinsics_col + 3 * s) = jt.middleCols<3>(3);
+      if (nc) j.block(2 * row, m - nc, 2, nc) = jt.rightCols(nc);
+      const auto& q = quats_[p.frame];
+      search_stars.push_back({directions_[k], Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix(),
+                              intrinsics_[s][2], p.sigma_mm});
+    }
+    return SearchZenith(search_stars, r, j, options_.refraction.min_elevation_deg * kDegToRad,
+                        options_.refraction.search_points);
+  }
+};
+
+}  // namespace starcal::calibrate::internal

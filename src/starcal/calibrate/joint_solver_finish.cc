@@ -1,0 +1,200 @@
+// JointSolver::Finish: covariance, camera in the documented gauge, per-frame and per-star outputs.
+#include "starcal/calibrate/joint_solver.h"
+
+namespace starcal::calibrate::internal {
+
+void JointSolver::Finish(CalibrationResult* result) {
+  const int ns = static_cast<int>(intrinsics_.size());
+  const int nc = degree_ > 0 ? static_cast<int>(coeffs_.size()) : 0;
+  // Refraction: the zenith's two tangent axes, A and (when fitted) B.
+  const int nr = refraction_active_ ? (options_.refraction.fit_b ? 4 : 3) : 0;
+  const int np = 3 * ns + nc + nr;
+  const Eigen::Vector3d zen(zenith_[0], zenith_[1], zenith_[2]);
+  const Eigen::Vector3d zen_e1 = zen.unitOrthogonal(), zen_e2 = zen.cross(zen_e1);
+  const size_t nf = frames_.size();
+  // Normal equations in the tangent space of each attitude, eliminated frame by frame.
+  std::vector<Eigen::Matrix3d> a(nf, Eigen::Matrix3d::Zero());
+  std::vector<Eigen::MatrixXd> b(nf, Eigen::MatrixXd::Zero(3, np));
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(np, np);
+  double chi2 = 0, ss_mm2 = 0;
+  int nobs = 0, rejected = 0;
+  for (size_t k = 0; k < stars_.size(); ++k) {
+    const auto& p = stars_[k];
+    if (!frame_used_[p.frame]) continue;
+    if (!p.used) {
+      ++rejected;
+      continue;
+    }
+    const int s = series_index_.at(frames_[p.frame].series);
+    const StarCost cost = CostFor(k, p.sigma_mm);
+    Eigen::Vector2d r;
+    Eigen::MatrixXd j;
+    cost.EvaluateTangent(quats_[p.frame].data(), intrinsics_[s].data(), coeffs_.data(), &r, &j);
+    Eigen::MatrixXd jp = Eigen::MatrixXd::Zero(2, np);
+    jp.middleCols(3 * s, 3) = j.middleCols(3, 3);
+    if (nc) jp.middleCols(3 * ns, nc) = j.rightCols(nc);
+    if (nr) {
+      const RefractedStarCost rc(p.measured_mm, directions_[k], p.sigma_mm,
+                                 nc ? rows_.data() + k * 2 * num_free_ : nullptr, num_free_);
+      std::vector<const double*> params = {quats_[p.frame].data(), intrinsics_[s].data()};
+      if (nc) params.push_back(coeffs_.data());
+      params.push_back(zenith_.data());
+      params.push_back(refraction_ab_.data());
+      double jz[6], jab[4], rr[2];
+      std::vector<double*> jacs(params.size(), nullptr);
+      jacs[jacs.size() - 2] = jz;
+      jacs[jacs.size() - 1] = jab;
+      rc.Evaluate(params.data(), rr, jacs.data());
+      const Eigen::Map<const Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> jzm(jz);
+      const Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>> jabm(jab);
+      const int c0 = 3 * ns + nc;
+      jp.col(c0) = jzm * zen_e1;
+      jp.col(c0 + 1) = jzm * zen_e2;
+      jp.col(c0 + 2) = jabm.col(0);
+      if (nr == 4) jp.col(c0 + 3) = jabm.col(1);
+    }
+    const Eigen::Matrix<double, 2, 3> ja = j.leftCols<3>();
+    a[p.frame] += ja.transpose() * ja;
+    b[p.frame] += ja.transpose() * jp;
+    c += jp.transpose() * jp;
+    chi2 += r.squaredNorm();
+    ss_mm2 += (r * p.sigma_mm).squaredNorm();
+    ++nobs;
+  }
+  int used_frames = 0;
+  Eigen::MatrixXd schur = c;
+  std::vector<Eigen::Matrix3d> a_inv(nf, Eigen::Matrix3d::Zero());
+  for (size_t i = 0; i < nf; ++i) {
+    if (!frame_used_[i]) continue;
+    ++used_frames;
+    a_inv[i] = a[i].inverse();
+    schur -= b[i].transpose() * a_inv[i] * b[i];
+  }
+  const int total_params = 3 * used_frames + np;
+  const int nres = 2 * nobs;
+  const double uws = nres > total_params ? std::sqrt(chi2 / (nres - total_params)) : NAN;
+  const double cov_scale = sigma_known_ ? 1.0 : uws * uws;
+  Eigen::MatrixXd cov = schur.ldlt().solve(Eigen::MatrixXd::Identity(np, np)) * cov_scale;
+
+  // The camera in the gauge of gauge.h (reference series = the first).
+  const auto& in0 = intrinsics_[0];
+  Eigen::VectorXd full;
+  const int nd = nc ? num_dist_ : 0;  // distortion part of the coefficients; the rest: pixel phase
+  if (nc) full = gauge_->FullFromFree(Eigen::Map<const Eigen::VectorXd>(coeffs_.data(), nd));
+  auto camera_for = [&](int s) {
+    const auto& in = intrinsics_[s];
+    return nc ? camera::CameraModel::Polynomial(sensor_, in[2], {in[0], in[1]}, degree_, full)
+              : camera::CameraModel::Pinhole(sensor_, in[2], {in[0], in[1]});
+  };
+  result->camera = camera_for(0);
+  result->parameter_names = {"principal_point_u_mm", "principal_point_v_mm", "focal_length_mm"};
+  result->parameters.resize(3 + nd);
+  result->parameters.head<3>() = Eigen::Vector3d(in0[0], in0[1], in0[2]);
+  std::vector<int> idx = {0, 1, 2};
+  for (int k = 0; k < nd; ++k) {
+    result->parameter_names.push_back(fmt::format("distortion_free_{}_um", k + 1));
+    result->parameters[3 + k] = coeffs_[k];
+    idx.push_back(3 * ns + k);
+  }
+  result->covariance.resize(3 + nd, 3 + nd);
+  for (int r = 0; r < 3 + nd; ++r)
+    for (int q = 0; q < 3 + nd; ++q) result->covariance(r, q) = cov(idx[r], idx[q]);
+  if (nc) {
+    const Eigen::MatrixXd g = gauge_->full_from_free();
+    const Eigen::MatrixXd cf = g * cov.block(3 * ns, 3 * ns, nd, nd) * g.transpose();
+    result->distortion_sigma_um = cf.diagonal().cwiseMax(0).cwiseSqrt();
+  }
+  result->pixel_phase = PixelPhaseCorrection();
+  if (nc > nd) {
+    const int kp = (nc - nd) / 2;
+    PixelPhaseCorrection& pp = result->pixel_phase;
+    pp.estimated = true;
+    for (int h = 0; h < kp; ++h) {
+      const int ix = nd + h, iy = nd + kp + h;
+      pp.x_sin_px.push_back(coeffs_[ix]);
+      pp.y_sin_px.push_back(coeffs_[iy]);
+      pp.x_sigma_px.push_back(std::sqrt(std::max(0.0, cov(3 * ns + ix, 3 * ns + ix))));
+      pp.y_sigma_px.push_back(std::sqrt(std::max(0.0, cov(3 * ns + iy, 3 * ns + iy))));
+    }
+  }
+  result->series.clear();
+  for (int s = 0; s < ns; ++s) {
+    SeriesIntrinsics si;
+    si.series = series_names_[s];
+    si.principal_point_u_mm = intrinsics_[s][0];
+    si.principal_point_v_mm = intrinsics_[s][1];
+    si.focal_length_mm = intrinsics_[s][2];
+    si.sigma_u_mm = std::sqrt(cov(3 * s, 3 * s));
+    si.sigma_v_mm = std::sqrt(cov(3 * s + 1, 3 * s + 1));
+    si.sigma_f_mm = std::sqrt(cov(3 * s + 2, 3 * s + 2));
+    for (const auto& fr : frames_)
+      if (series_index_.at(fr.series) == s) ++si.frames;
+    result->series.push_back(si);
+  }
+  // Frames.
+  result->frames.assign(nf, FrameSolution());
+  std::vector<double> frame_ss(nf, 0.0);
+  std::vector<int> frame_n(nf, 0);
+  for (size_t k = 0; k < stars_.size(); ++k)
+    if (stars_[k].used && frame_used_[stars_[k].frame]) {
+      frame_ss[stars_[k].frame] += ResidualMm(k).squaredNorm();
+      ++frame_n[stars_[k].frame];
+    }
+  for (size_t i = 0; i < nf; ++i) {
+    FrameSolution& fs = result->frames[i];
+    const auto& q = quats_[i];
+    fs.cam_from_icrs = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+    fs.used = frame_used_[i];
+    if (!fs.used) {
+      fs.reason = fmt::format("fewer than {} usable stars", options_.min_stars_per_frame);
+      continue;
+    }
+    // Attitude 1-sigma with the calibration held fixed (what the calibrated tracker reaches),
+    // and the marginal including the uncertainty of the intrinsics.
+    fs.attitude_sigma_rad = (a_inv[i] * cov_scale).diagonal().cwiseMax(0).cwiseSqrt();
+    const Eigen::Matrix3d marginal =
+        (a_inv[i] + a_inv[i] * b[i] * (cov / cov_scale) * b[i].transpose() * a_inv[i]) * cov_scale;
+    fs.attitude_sigma_marginal_rad = marginal.diagonal().cwiseMax(0).cwiseSqrt();
+    fs.stars_used = frame_n[i];
+    fs.residual_rms_um = frame_n[i] ? std::sqrt(frame_ss[i] / (2.0 * frame_n[i])) * 1e3 : NAN;
+  }
+  // Stars.
+  std::vector<camera::CameraModel> cameras;
+  for (int s = 0; s < ns; ++s) cameras.push_back(camera_for(s));
+  result->stars.clear();
+  double sigma_ss = 0;
+  for (size_t k = 0; k < stars_.size(); ++k) {
+    const auto& p = stars_[k];
+    StarSolution st;
+    st.frame = p.frame;
+    st.star = p.star;
+    st.used = p.used && frame_used_[p.frame];
+    if (frame_used_[p.frame]) {
+      st.residual_um = ResidualMm(k) * 1e3;
+      const camera::CameraModel& cam = cameras[series_index_.at(frames_[p.frame].series)];
+      const Eigen::Vector3d v = result->frames[p.frame].cam_from_icrs * refracted_[k];
+      if (auto px = cam.PixelFromDirection(v)) st.predicted_px = *px;
+    }
+    if (st.used) sigma_ss += p.sigma_mm * p.sigma_mm;
+    result->stars.push_back(st);
+  }
+  FitStatistics& fit = result->fit;
+  fit.observations = nobs;
+  fit.rejected = rejected;
+  fit.residuals = nres;
+  fit.parameters = total_params;
+  fit.residual_rms_um = nobs ? std::sqrt(ss_mm2 / nres) * 1e3 : NAN;
+  fit.expected_rms_um = nobs ? std::sqrt(sigma_ss / nobs) * 1e3 * std::sqrt(1.0 - double(total_params) / nres) : NAN;
+  fit.unit_weight_sigma = uws;
+  fit.iterations = iterations_;
+  result->refraction = Refraction();
+  if (nr) {
+    const int c0 = 3 * ns + nc;
+    auto sd = [&](int i) { return std::sqrt(std::max(0.0, cov(i, i))); };
+    result->refraction.sigma_zenith_rad = std::sqrt(0.5 * (cov(c0, c0) + cov(c0 + 1, c0 + 1)));
+    result->refraction.sigma_a_rad = sd(c0 + 2);
+    if (nr == 4) result->refraction.sigma_b_rad = sd(c0 + 3);
+  }
+}
+
+}  // namespace starcal::calibrate::internal
