@@ -234,7 +234,7 @@ AnalysisOutcome RunAnalyses(const AnalysisInput& in, const AnalysisOptions& o, c
     if (!o.series_distortion_maps) return internal::Skipped("disabled by option");
     return internal::TemperatureMapsSection(in, o, sensor, out);
   });
-  guarded("spectral_classes", [&] { return internal::SpectralClassSection(in, o, out); });
+  guarded("spectral_classes", [&] { return internal::SpectralClassSection(in, o, out, &outcome); });
   guarded("attitude_accuracy", [&] { return internal::AccuracySection(in, outcome.temperature_model, out); });
   guarded("design_distortion", [&] {
     if (o.design_grid_path.empty()) return internal::Skipped("no design grid given (--design-grid)");

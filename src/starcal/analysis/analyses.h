@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "starcal/analysis/attitude_accuracy.h"
+#include "starcal/analysis/colour_model.h"
 #include "starcal/analysis/distortion_maps.h"
 #include "starcal/analysis/field_fill.h"
 #include "starcal/analysis/temperature.h"
@@ -43,6 +44,9 @@ struct AnalysisInput {
 struct AnalysisOutcome {
   nlohmann::json summary;                          // also written as analysis/summary.json
   std::optional<TemperatureModel> temperature_model;
+  // The `colour_model` block for calibration.json (colour_model.h; type "none" with the reason
+  // when the data do not support a colour term); empty when the class analysis was skipped.
+  std::optional<nlohmann::json> colour_model;
   std::vector<std::string> files;                  // written, relative to out_dir
 };
 

@@ -27,7 +27,8 @@ nlohmann::json TemperatureSection(const AnalysisInput& in, const AnalysisOptions
 nlohmann::json RepeatabilitySection(const AnalysisInput& in, const std::string& sensor, const Output& out);
 nlohmann::json TemperatureMapsSection(const AnalysisInput& in, const AnalysisOptions& o, const std::string& sensor,
                                       const Output& out);
-nlohmann::json SpectralClassSection(const AnalysisInput& in, const AnalysisOptions& o, const Output& out);
+nlohmann::json SpectralClassSection(const AnalysisInput& in, const AnalysisOptions& o, const Output& out,
+                                    AnalysisOutcome* outcome);
 nlohmann::json AccuracySection(const AnalysisInput& in, const std::optional<TemperatureModel>& model,
                                const Output& out);
 nlohmann::json DesignSection(const AnalysisInput& in, const AnalysisOptions& o, const Output& out);

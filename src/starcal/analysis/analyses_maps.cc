@@ -67,7 +67,8 @@ json TemperatureMapsSection(const AnalysisInput& in, const AnalysisOptions& o, c
           {"max_difference_f_per_series_um", worst_per}, {"max_difference_f_fixed_um", worst_fixed}};
 }
 
-json SpectralClassSection(const AnalysisInput& in, const AnalysisOptions& o, const Output& out) {
+json SpectralClassSection(const AnalysisInput& in, const AnalysisOptions& o, const Output& out,
+                          AnalysisOutcome* outcome) {
   const SpectralClassAnalysis sa = AnalyseSpectralClasses(*in.frames, *in.result, o.classes);
   const auto& sensor = in.result->camera.sensor;
   json j = sa.ok ? json{{"status", "ok"}} : Skipped(sa.reason);
@@ -142,7 +143,14 @@ json SpectralClassSection(const AnalysisInput& in, const AnalysisOptions& o, con
   j["degree"] = o.classes.degree;
   j["reference_class"] = std::string(1, o.classes.reference_class);
   j["classes"] = classes;
-  j["colour_term_in_model"] = false;
+  // The colour term: significance test; per-class corrections in the model when significant.
+  const ColourModel cm = BuildColourModel(sa, sensor, o.classes.colour_max_p_value);
+  const json block = ColourModelJson(cm);
+  out.Write("colour_model.json", block.dump(2) + "\n");
+  outcome->colour_model = block;
+  j["colour_term_in_model"] = cm.in_model;
+  j["colour_test"] = block["test"];
+  if (!cm.in_model) j["colour_term_reason"] = cm.reason;
   return j;
 }
 

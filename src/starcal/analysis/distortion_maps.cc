@@ -14,10 +14,20 @@ namespace starcal::analysis {
 
 using camera::PolynomialDistortion;
 
+namespace {
+
+// Monomials of PolynomialDistortion's order, degree 0 (the constant alone) included.
+void FieldBasis(int degree, double s, double t, double* values) {
+  if (degree == 0) values[0] = 1.0;
+  else PolynomialDistortion::BasisValues(degree, s, t, values);
+}
+
+}  // namespace
+
 Eigen::RowVectorXd ResidualField::Basis(const Eigen::Vector2d& mm) const {
   const int nt = PolynomialDistortion::NumTerms(degree);
   Eigen::RowVectorXd b(nt);
-  PolynomialDistortion::BasisValues(degree, mm.x() / radius_mm, mm.y() / radius_mm, b.data());
+  FieldBasis(degree, mm.x() / radius_mm, mm.y() / radius_mm, b.data());
   return b;
 }
 
@@ -41,7 +51,7 @@ ResidualField FitResidualField(const std::vector<Eigen::Vector2d>& mm, const std
     bu[i] = res[i].x();
     bv[i] = res[i].y();
     Eigen::RowVectorXd row(nt);  // a is column-major: fill through a contiguous row
-    PolynomialDistortion::BasisValues(degree, mm[i].x() / radius_mm, mm[i].y() / radius_mm, row.data());
+    FieldBasis(degree, mm[i].x() / radius_mm, mm[i].y() / radius_mm, row.data());
     a.row(i) = row;
   }
   const Eigen::MatrixXd n = a.transpose() * a;
@@ -53,6 +63,8 @@ ResidualField FitResidualField(const std::vector<Eigen::Vector2d>& mm, const std
   const double var = ss / (2.0 * (f.stars - nt));
   f.rms_um = std::sqrt(ss / (2.0 * f.stars));
   f.covariance = ldlt.solve(Eigen::MatrixXd::Identity(nt, nt)) * var;
+  f.normal = n;
+  f.sum_squares_um2 = ss;
   f.ok = f.cu.allFinite() && f.cv.allFinite();
   return f;
 }
@@ -60,6 +72,10 @@ ResidualField FitResidualField(const std::vector<Eigen::Vector2d>& mm, const std
 bool SpectralClassOptions::IsValid(std::string* error) const {
   if (degree < 0 || degree > 5 || min_stars < 1 || classes.empty()) {
     if (error) *error = "class fit degree must be 0..5, min_stars >= 1, classes non-empty";
+    return false;
+  }
+  if (!(colour_max_p_value > 0 && colour_max_p_value < 1)) {
+    if (error) *error = "colour-term p-value threshold must be in (0, 1)";
     return false;
   }
   return true;

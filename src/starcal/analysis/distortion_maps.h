@@ -23,6 +23,8 @@ struct ResidualField {
   double rms_um = 0;             // RMS per axis of the residuals about the field
   Eigen::VectorXd cu, cv;        // coefficients (um) of the u and v components
   Eigen::MatrixXd covariance;    // of each axis' coefficients (same for u and v), um^2
+  Eigen::MatrixXd normal;        // normal matrix A^T A of the basis at the stars (dimensionless)
+  double sum_squares_um2 = 0;    // residual sum of squares about the field, both axes (um^2)
   Eigen::Vector2d ValueUm(const Eigen::Vector2d& sensor_mm) const;
   Eigen::RowVectorXd Basis(const Eigen::Vector2d& sensor_mm) const;
 };
@@ -36,6 +38,9 @@ struct SpectralClassOptions {
   int min_stars = 30;             // classes with fewer used stars are skipped
   std::string classes = "BAFGKM"; // classes analysed, in this order
   char reference_class = 'K';     // the class the differences are also taken against
+  // The colour term (colour_model.h) goes into the camera model when the test of per-class
+  // fields against one common field gives a p-value below this.
+  double colour_max_p_value = 1e-3;
   bool IsValid(std::string* error) const;
 };
 
