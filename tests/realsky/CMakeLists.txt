@@ -9,3 +9,6 @@ starcal_test(test_realsky_holdout
 starcal_test(test_realsky_tetra3
   SOURCES tetra3_test.cc
   DEPS starcal_pipeline starcal_calibrate starcal_catalog starcal_series)
+starcal_test(test_realsky_refraction_estimate
+  SOURCES refraction_estimate_test.cc
+  DEPS starcal_pipeline starcal_calibrate starcal_camera PkgConfig::ERFA)
