@@ -23,6 +23,14 @@ struct Peak {
 };
 
 double BoxSum(const image::Image& image, int x, int y) {
+  if (image.is_integer()) {  // exact integer sum, the same value as the generic loop below
+    int s = 0;
+    for (int dy = -1; dy <= 1; ++dy) {
+      const uint16_t* row = image.u16_row(y + dy);
+      s += row[x - 1] + row[x] + row[x + 1];
+    }
+    return s;
+  }
   double s = 0;
   for (int dy = -1; dy <= 1; ++dy)
     for (int dx = -1; dx <= 1; ++dx) s += image.at(x + dx, y + dy);
