@@ -63,6 +63,7 @@ struct FitState {
 // repeated per pixel, the values and a 0/1 mask of usable pixels.
 struct PixelArrays {
   std::vector<double> gx, dgx, sgx, gy, dgy, sgy, value, mask, own_weight;
+  int used = 0;  // pixels with mask 1
 };
 
 // Sums of the normal equations over n pixels (lower triangle of J^T W J in `hessian`, h00 h10
@@ -113,15 +114,14 @@ FitState Evaluate(const StarWindow& w, const Eigen::Matrix<double, 5, 1>& p, con
   px->Compute(w.x0, w.width, p[0], p[3]);
   py->Compute(w.y0, w.height, p[1], p[3]);
   const int n = w.width * w.height;
-  for (int yi = 0, k = 0; yi < w.height; ++yi) {
-    for (int xi = 0; xi < w.width; ++xi, ++k) {
-      a->gx[k] = px->g[xi];
-      a->dgx[k] = px->dg_dc[xi];
-      a->sgx[k] = px->dg_ds[xi];
-      a->gy[k] = py->g[yi];
-      a->dgy[k] = py->dg_dc[yi];
-      a->sgy[k] = py->dg_ds[yi];
-    }
+  for (int yi = 0; yi < w.height; ++yi) {
+    const size_t row = static_cast<size_t>(yi) * w.width;
+    std::copy(px->g.begin(), px->g.end(), a->gx.begin() + row);
+    std::copy(px->dg_dc.begin(), px->dg_dc.end(), a->dgx.begin() + row);
+    std::copy(px->dg_ds.begin(), px->dg_ds.end(), a->sgx.begin() + row);
+    std::fill_n(a->gy.begin() + row, w.width, py->g[yi]);
+    std::fill_n(a->dgy.begin() + row, w.width, py->dg_dc[yi]);
+    std::fill_n(a->sgy.begin() + row, w.width, py->dg_ds[yi]);
   }
   const double noise2 = w.noise_adu * w.noise_adu;
   const double inv_gain = w.gain_e_per_adu > 0 ? 1.0 / w.gain_e_per_adu : 0.0;
@@ -145,7 +145,7 @@ FitState Evaluate(const StarWindow& w, const Eigen::Matrix<double, 5, 1>& p, con
       h[6], h[7], h[8], h[9], h[13],           //
       h[10], h[11], h[12], h[13], h[14];
   s.gradient << g[0], g[1], g[2], g[3], g[4];
-  for (int k = 0; k < n; ++k) s.used += a->mask[k] != 0.0;
+  s.used = a->used;
   return s;
 }
 
@@ -233,6 +233,7 @@ Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, dou
   for (int k = 0; k < n; ++k) {
     arrays.mask[k] = w.usable[k] ? 1.0 : 0.0;
     arrays.value[k] = w.usable[k] ? w.value_adu[k] : 0.0;
+    arrays.used += w.usable[k] ? 1 : 0;
   }
   FitState state = Evaluate(w, p, nullptr, &weights, &px, &py, &arrays);
   Centroid c;

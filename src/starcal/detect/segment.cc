@@ -264,6 +264,7 @@ std::vector<Run> ThresholdRunsU16(const image::Image& image, const BackgroundMap
   uint16_t* vertical = vertical_storage.data() + kPad;
   std::vector<float> threshold(width);  // valid in the candidate blocks of the current row
   std::vector<Run> runs;
+  runs.reserve(2 * static_cast<size_t>(height));  // one allocation for a typical star field, not ~12 doublings
   int previous_begin = 0, previous_end = 0;  // runs of row y - 1
   for (int y = 1; y + 1 < height; ++y) {
     thresholds.Cover(y);
