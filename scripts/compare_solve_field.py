@@ -111,6 +111,57 @@ def astrometric_icrs(ra_deg, dec_deg, time_utc):
     return i.ra.deg, i.dec.deg
 
 
+def kabsch(a, b):
+    """Rotation Q (3x3) minimising sum |a_i - Q b_i|^2 for unit vectors a_i, b_i (rows)."""
+    h = np.asarray(a).T @ np.asarray(b)
+    u_, _, vt = np.linalg.svd(h)
+    d = np.sign(np.linalg.det(u_ @ vt))
+    return u_ @ np.diag([1.0, 1.0, d]) @ vt
+
+
+def unit_rows(ra_deg, dec_deg):
+    ra, dec = np.radians(np.asarray(ra_deg)), np.radians(np.asarray(dec_deg))
+    return np.column_stack([np.cos(dec) * np.cos(ra), np.cos(dec) * np.sin(ra), np.sin(dec)])
+
+
+def ra_dec_rows(v):
+    v = np.asarray(v) / np.linalg.norm(v, axis=1)[:, None]
+    return np.degrees(np.arctan2(v[:, 1], v[:, 0])) % 360, np.degrees(np.arcsin(np.clip(v[:, 2], -1, 1)))
+
+
+def unrefract_rows(v, refraction):
+    """Refracted (observed) unit vectors -> vacuum ones with starcal's estimated law: each turned
+    away from the zenith by A tan(z) + B tan^3(z) of its zenith distance (refraction_model.h)."""
+    z = unit(refraction["zenith_ra_deg"], refraction["zenith_dec_deg"])
+    a = math.radians(refraction["a_arcsec"] / 3600.0)
+    b = math.radians(refraction["b_arcsec"] / 3600.0)
+    out = []
+    for d in np.asarray(v):
+        c = float(np.dot(z, d))
+        t = math.sqrt(max(0.0, 1.0 - c * c)) / c
+        w = c * d - z  # tangent at d, away from the zenith, length sin(z)
+        w /= np.linalg.norm(w)
+        ang = a * t + b * t ** 3
+        out.append(math.cos(ang) * d + math.sin(ang) * w)
+    return np.array(out)
+
+
+def grid_pixels(nx=17, ny=13):
+    xs, ys = np.meshgrid(np.linspace(0, WIDTH - 1, nx), np.linspace(0, HEIGHT - 1, ny))
+    return xs.ravel(), ys.ravel()
+
+
+def fitted_rotation_diff(sky_sc, sky_sf, cam_rays):
+    """Best-fit rotation between two pixel->sky mappings over the whole sensor: starcal's camera
+    axes in ICRS (rotation cam_rays -> sky_sc) and the same axes carried by the best rotation
+    sky_sc -> sky_sf. Returns (roll difference starcal - solve-field in deg, boresight tilt in ")."""
+    c_sc = kabsch(sky_sc, cam_rays)        # icrs_from_cam of starcal (astrometric places)
+    c_sf = kabsch(sky_sf, sky_sc) @ c_sc   # the same camera, solve-field's sky
+    roll_sc = roll_of(c_sc[:, 2], c_sc[:, 0])
+    roll_sf = roll_of(c_sf[:, 2], c_sf[:, 0])
+    return wrap_deg(roll_sc - roll_sf), angle_arcsec(c_sc[:, 2], c_sf[:, 2])
+
+
 def solve_field(xy_path, out_dir, order, base, image=None, reuse=False):
     if reuse and os.path.exists(os.path.join(out_dir, base + ".wcs")):
         return os.path.join(out_dir, base + ".wcs"), None
@@ -141,6 +192,9 @@ def main():
     ap.add_argument("--reuse", action="store_true", help="reuse solve-field outputs of an earlier run (no timing)")
     ap.add_argument("--calibrate-args", default="--distortion-degree 3",
                     help="options of `starcal calibrate --holdout` (e.g. add --refraction estimate)")
+    ap.add_argument("--solve-corrected-centroids", action="store_true",
+                    help="give solve-field the centroids corrected by starcal's estimated pixel phase "
+                         "(calibration.json pixel_phase), in solve_<kind>_corrected/")
     ap.add_argument("--tag", default="", help="suffix of the run folder and comparison file (several settings)")
     a = ap.parse_args()
     kind = "jpeg" if a.jpeg else "tiff"
@@ -173,27 +227,65 @@ def main():
     rows = list(csv.DictReader(out.splitlines()))
     centre_rays = [np.array([float(r["X"]), float(r["Y"]), float(r["Z"])]) for r in rows]
     images = {f["id"]: f["image"] for f in json.load(open(manifest))["frames"]}
+    # Whole-sensor grid for the best-fit-rotation roll (issue 4): camera rays of the calibrated
+    # model (`starcal map`) and of the nominal pinhole centred on the sensor (the blind solution).
+    gx, gy = grid_pixels()
+    grid_csv = os.path.join(work, "grid_pixels.csv")
+    with open(grid_csv, "w") as f:
+        f.write("x_px,y_px\n" + "".join("%.3f,%.3f\n" % p for p in zip(gx, gy)))
+    out, _ = run([a.starcal, "map", "--calibration", os.path.join(run_dir, "calibration.json"), "--pixels", grid_csv])
+    grid_rays_cal = np.array([[float(r["X"]), float(r["Y"]), float(r["Z"])] for r in csv.DictReader(out.splitlines())])
+    grid_rays_pin = np.column_stack([(gx - (WIDTH - 1) / 2) * PITCH_UM * 1e-3, (gy - (HEIGHT - 1) / 2) * PITCH_UM * 1e-3,
+                                     np.full(gx.shape, 35.0)])
+    grid_rays_pin /= np.linalg.norm(grid_rays_pin, axis=1)[:, None]
+    calibration_json = json.load(open(os.path.join(run_dir, "calibration.json")))
+    refraction = calibration_json.get("refraction")
+    phase = calibration_json.get("pixel_phase") if a.solve_corrected_centroids else None
+    if a.solve_corrected_centroids and not phase:
+        sys.exit("--solve-corrected-centroids: the calibration has no pixel_phase (add --pixel-phase to --calibrate-args)")
+
+    def sf_xy(x, y):
+        """The centroid handed to solve-field (0-based px): starcal's, or pixel-phase corrected."""
+        x, y = float(x), float(y)
+        if not phase:
+            return x, y
+        def corr(c, coeffs):
+            ph = c - round(c)
+            return c + sum(ak * math.sin(2 * math.pi * (k + 1) * ph) for k, ak in enumerate(coeffs))
+        return corr(x, phase["x_sin_px"]), corr(y, phase["y_sin_px"])
 
     result = {"kind": kind, "starcal_identify_s": t_identify, "starcal_run_holdout_s": t_run, "frames": {}}
     for fid in frames:
-        sdir = os.path.join(work, f"solve_{kind}", fid)
+        sdir = os.path.join(work, f"solve_{kind}" + ("_corrected" if phase else ""), fid)
         os.makedirs(sdir, exist_ok=True)
         fr_stars = [s for s in stars if s["frame_id"] == fid]
         fr_stars.sort(key=lambda s: -float(s["flux"]))
         xy = os.path.join(sdir, "xy.fits")
-        cols = [fits.Column(name="X", format="D", array=np.array([float(s["x_px"]) + 1 for s in fr_stars])),
-                fits.Column(name="Y", format="D", array=np.array([float(s["y_px"]) + 1 for s in fr_stars])),
+        sf_pos = [sf_xy(s["x_px"], s["y_px"]) for s in fr_stars]
+        cols = [fits.Column(name="X", format="D", array=np.array([p[0] + 1 for p in sf_pos])),
+                fits.Column(name="Y", format="D", array=np.array([p[1] + 1 for p in sf_pos])),
                 fits.Column(name="FLUX", format="D", array=np.array([float(s["flux"]) for s in fr_stars]))]
         fits.BinTableHDU.from_columns(cols).writeto(xy, overwrite=True)
         # starcal's held-out residuals of this frame, keyed by measured centroid.
         key = lambda x, y: (round(float(x), 3), round(float(y), 3))
         held_kept = [h for h in held if h["frame_id"] == fid and h["used"] == "1"]
-        held_by_xy = {key(h["x_px"], h["y_px"]): h for h in held_kept}
+        held_by_xy = {key(*sf_xy(h["x_px"], h["y_px"])): h for h in held_kept}  # by the xylist position
         time_utc = ident[fid]["time_utc"]
         ra_i, dec_i = astrometric_icrs([float(h["ra_apparent_deg"]) for h in held_kept],
                                        [float(h["dec_apparent_deg"]) for h in held_kept], time_utc)
         fr = {"stars_identified": len(fr_stars), "heldout_rms_all_px": float(holdout[fid]["heldout_rms_px"]),
               "orders": {}}
+        # starcal's sky (astrometric ICRS places) at the grid: blind and calibrated.
+        r_id, r_cal = ident[fid], calibrated[fid]
+        m_blind = quat_matrix(float(r_id["qw"]), float(r_id["qx"]), float(r_id["qy"]), float(r_id["qz"]))
+        m_cal = quat_matrix(float(r_cal["qw"]), float(r_cal["qx"]), float(r_cal["qy"]), float(r_cal["qz"]))
+        sky_app_cal = grid_rays_cal @ m_cal  # rows: (M^T v)^T
+        if refraction:
+            sky_app_cal = unrefract_rows(sky_app_cal, refraction)
+        sky_sc = {}
+        for label, rays, app in (("blind", grid_rays_pin, grid_rays_pin @ m_blind), ("calibrated", grid_rays_cal, sky_app_cal)):
+            ra_g, dec_g = astrometric_icrs(*ra_dec_rows(app), time_utc)
+            sky_sc[label] = (unit_rows(ra_g, dec_g), rays)
         for order in a.orders:
             wcs_path, dt = solve_field(xy, sdir, order, f"sip{order}", reuse=a.reuse)
             entry = {"solve_s": dt, "solved": wcs_path is not None}
@@ -213,13 +305,21 @@ def main():
                 px_all = w.all_world2pix(ra_i, dec_i, 1)
                 all_sf, all_sc, unf_sf, unf_sc = [], [], [], []
                 for j, h in enumerate(held_kept):
-                    d = (px_all[0][j] - 1 - float(h["x_px"]), px_all[1][j] - 1 - float(h["y_px"]))
+                    hx, hy = sf_xy(h["x_px"], h["y_px"])
+                    d = (px_all[0][j] - 1 - hx, px_all[1][j] - 1 - hy)
                     s = (float(h["dx_px"]), float(h["dy_px"]))
                     all_sf.append(d)
                     all_sc.append(s)
-                    if key(h["x_px"], h["y_px"]) not in fitted:
+                    if key(hx, hy) not in fitted:
                         unf_sf.append(d)
                         unf_sc.append(s)
+                # Roll and tilt from the best-fit rotation over the whole sensor (issue 4).
+                sf_ra, sf_dec = w.all_pix2world(gx + 1, gy + 1, 1)
+                sky_sf = unit_rows(sf_ra, sf_dec)
+                for label, (sky, rays) in sky_sc.items():
+                    droll, tilt = fitted_rotation_diff(sky, sky_sf, rays)
+                    entry[f"{label}_fitted_roll_diff_deg"] = droll
+                    entry[f"{label}_fitted_tilt_arcsec"] = tilt
                 entry.update({
                     "matched_by_solve_field": int(len(corr)), "common_stars": int(len(d_sf)),
                     "solve_field_sip_rms_px": rms(d_sf), "starcal_heldout_rms_px": rms(d_sc),
@@ -253,6 +353,8 @@ def main():
                     rc = calibrated[fid]
                     mc = quat_matrix(float(rc["qw"]), float(rc["qx"]), float(rc["qy"]), float(rc["qz"]))
                     pts = [mc.T @ v for v in centre_rays]
+                    if refraction:
+                        pts = list(unrefract_rows(pts, refraction))
                     ra_c, dec_c = astrometric_icrs([math.degrees(math.atan2(v[1], v[0])) % 360 for v in pts],
                                                    [math.degrees(math.asin(v[2] / np.linalg.norm(v))) for v in pts],
                                                    time_utc)
@@ -314,6 +416,17 @@ def main():
               + f" | {fr.get('calibrated_roll_diff_deg', float('nan')):+.4f}"
               + f" | {(fr['orders'].get('2', {}).get('solve_s') or float('nan')):.2f}"
               + f" | {(fr.get('solve_field_image_s') or float('nan')):.2f} |")
+    print("\n| frame | " + " | ".join(f"SIP{o} blind roll / calibrated roll (deg), tilt (\")" for o in a.orders) + " |")
+    print("|" + "---|" * (1 + len(a.orders)))
+    for fid, fr in result["frames"].items():
+        cells = []
+        for o in a.orders:
+            e = fr["orders"][str(o)]
+            cells.append(f"{e.get('blind_fitted_roll_diff_deg', float('nan')):+.4f} / "
+                         f"{e.get('calibrated_fitted_roll_diff_deg', float('nan')):+.4f}, "
+                         f"{e.get('blind_fitted_tilt_arcsec', float('nan')):.2f} / "
+                         f"{e.get('calibrated_fitted_tilt_arcsec', float('nan')):.2f}" if e["solved"] else "not solved")
+        print(f"| {fid} | " + " | ".join(cells) + " |")
     for o, s in summary.items():
         for label, v in s.items():
             if v["stars"]:

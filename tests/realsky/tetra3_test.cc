@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "starcal/calibrate/joint_calibration.h"
+#include "starcal/core/units.h"
 #include "starcal/pipeline/holdout.h"
 #include "starcal/pipeline/identify_frames.h"
 #include "starcal/series/manifest.h"
@@ -38,7 +39,9 @@ struct RealRun {
   HoldoutSummary holdout;
 };
 
-RealRun RunEndToEnd(const series::Manifest& m) {
+// ground_models: the options for ground frames without a site (docs/validation.md): refraction
+// estimated (shared zenith + A), the centroids' pixel-phase bias (1 harmonic), 0.05 px sigma floor.
+RealRun RunEndToEnd(const series::Manifest& m, bool ground_models = false) {
   RealRun r;
   const catalog::Catalog cat = catalog::Catalog::Load(CatalogOptionsFor(m));
   IdentifyOptions io;
@@ -51,6 +54,11 @@ RealRun RunEndToEnd(const series::Manifest& m) {
     calibrate::JointOptions o;
     o.distortion_degree = 3;
     o.num_threads = 2;
+    if (ground_models) {
+      o.refraction.estimate = true;
+      o.pixel_phase_harmonics = 1;
+      o.sigma_floor_px = 0.05;
+    }
     return calibrate::CalibrateJoint(fr, sensor, 35.0, o);
   };
   if (r.frames.size() < 3) return r;
@@ -88,6 +96,47 @@ TEST(Tetra3RealFrames, AllIdentifiedAndFocalLengthStableAcrossFolds) {
   // Held-out residuals: sub-pixel, and not better than the training fit can explain.
   EXPECT_LT(r.holdout.heldout_rms_px, 0.25);
   EXPECT_GT(r.holdout.heldout_rms_px, 0.5 * r.full.fit.residual_rms_um * 1e-3 / pitch_mm);
+}
+
+TEST(Tetra3RealFrames, GroundModelsRecoverTheFileNamePointingsAndCutHeldOutResiduals) {
+  if (!std::filesystem::exists(kFrameDir + "/2019-07-29T204726_Alt40_Azi45_Try1.tiff"))
+    GTEST_SKIP() << "shared tetra3 frames not found in " << kFrameDir;
+  const series::Manifest m = Tetra3Manifest(kFrameDir, ".tiff");
+  const RealRun plain = RunEndToEnd(m);
+  const RealRun ground = RunEndToEnd(m, true);
+  ASSERT_EQ(ground.holdout.folds_ok, 8);
+  ASSERT_TRUE(ground.full.refraction.estimated);
+  const calibrate::RefractionEstimate& refr = ground.full.refraction;
+  std::printf("ground models: A = %.1f +- %.1f\", zenith RA %.2f Dec %.2f deg (+- %.2f); pixel phase x %.4f +- %.4f, "
+              "y %.4f +- %.4f px; held-out %.4f px (plain %.4f), f spread %.3f px\n",
+              refr.a_rad * kRadToArcsec, refr.sigma_a_rad * kRadToArcsec, refr.ZenithRaDeg(), refr.ZenithDecDeg(),
+              refr.sigma_zenith_rad * kRadToDeg, ground.full.pixel_phase.x_sin_px.at(0),
+              ground.full.pixel_phase.x_sigma_px.at(0), ground.full.pixel_phase.y_sin_px.at(0),
+              ground.full.pixel_phase.y_sigma_px.at(0), ground.holdout.heldout_rms_px, plain.holdout.heldout_rms_px,
+              ground.holdout.f_spread_px);
+  // Independent truth: the file names give each frame's elevation and azimuth. The zenith was
+  // searched blind, yet every boresight's elevation and azimuth (from north, towards east) match.
+  const Eigen::Vector3d z = refr.zenith_icrs;
+  const Eigen::Vector3d north = (Eigen::Vector3d::UnitZ() - z.z() * z).normalized(), east = north.cross(z);
+  for (size_t i = 0; i < ground.frames.size(); ++i) {
+    const std::string id = ground.frames[i].frame_id;  // e.g. Alt40_Azi-135
+    const double alt_deg = std::stod(id.substr(3, 2));
+    const double az_deg = std::stod(id.substr(id.find("Azi") + 3));
+    const Eigen::Vector3d b = ground.full.frames[i].cam_from_icrs.inverse() * Eigen::Vector3d::UnitZ();
+    const double el = std::asin(b.dot(z)) * kRadToDeg;
+    const double az = std::atan2(b.dot(east), b.dot(north)) * kRadToDeg;
+    std::printf("  %-14s elevation %.2f deg, azimuth %.1f deg\n", id.c_str(), el, az);
+    EXPECT_NEAR(el, alt_deg, 4.0) << id;
+    EXPECT_NEAR(std::remainder(az - az_deg, 360.0), 0.0, 6.0) << id;
+  }
+  // A physical refraction constant (58" at sea level and 15 C; 40-60" from 0 to 3 km).
+  EXPECT_GT(refr.a_rad * kRadToArcsec, 35.0);
+  EXPECT_LT(refr.a_rad * kRadToArcsec, 70.0);
+  // The pixel-phase bias is measured, not noise.
+  EXPECT_GT(ground.full.pixel_phase.x_sin_px[0], 5.0 * ground.full.pixel_phase.x_sigma_px[0]);
+  // Better on stars the calibration never saw, and f still stable across folds.
+  EXPECT_LT(ground.holdout.heldout_rms_px, 0.9 * plain.holdout.heldout_rms_px);
+  EXPECT_LT(ground.holdout.f_spread_px, 0.5);
 }
 
 TEST(Tetra3RealFrames, JpegCopiesRunEndToEnd) {
