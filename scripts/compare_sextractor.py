@@ -11,11 +11,13 @@ Speed is measured side by side: for every frame and repeat, one starcal process
 (`detect_compare_tool --time`: reads the FITS with CFITSIO, detects once on one core, writes a
 CSV), then one source-extractor process (NTHREADS 1) on the same file, then sep in this process.
 Ratios are formed per pair and summarised as best and median over frames and repeats:
-  - source-extractor process wall / starcal process wall (both: read FITS + detect + write);
-  - source-extractor process wall / starcal DetectStars CPU (image in memory; the figure the
-    issue's ">= 40x" was first measured with);
+  - source-extractor / starcal process time (both: read FITS + detect + write), CPU (user +
+    system, from getrusage of the children) and wall;
+  - source-extractor process time / starcal DetectStars CPU (image in memory; the wall-time
+    version is the figure the issue's ">= 40x" was first measured with);
   - sep CPU / starcal DetectStars CPU (both on an image in memory).
-The load average before and after is printed (the machine may be shared).
+On a shared machine wall times include waiting for a core, so the CPU ratios compare like with
+like; the load average before and after is printed.
 
 Accuracy, per tool: the centroid error RMS against truth for isolated stars of SNR >= 50 (and
 the completeness at the truth list), and on the real frames the RMS difference between
@@ -27,6 +29,7 @@ import csv
 import glob
 import math
 import os
+import resource
 import subprocess
 import tempfile
 import time
@@ -101,12 +104,23 @@ def run_sextractor(fits_path, workdir):
                "-FILTER_NAME", "/usr/share/source-extractor/default.conv", "-DETECT_THRESH", "3",
                "-DETECT_MINAREA", "3", "-NTHREADS", "1", "-VERBOSE_TYPE", "QUIET", "-CHECKIMAGE_TYPE", "NONE",
                "-SATUR_LEVEL", "65000", "-GAIN", "1.0"]
-    t0 = time.perf_counter()
-    subprocess.run(command, check=True, cwd=workdir)
-    seconds = time.perf_counter() - t0
+    seconds, cpu_seconds = timed_process(command, cwd=workdir)
     rows = np.loadtxt(catalog, ndmin=2)
     # 1-based -> 0-based pixel coordinates.
-    return np.column_stack([rows[:, 2] - 1.0, rows[:, 3] - 1.0]), rows[:, 5], seconds
+    return np.column_stack([rows[:, 2] - 1.0, rows[:, 3] - 1.0]), rows[:, 5], seconds, cpu_seconds
+
+
+def children_cpu_seconds():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def timed_process(command, cwd=None):
+    """Runs `command`; returns (wall s, CPU s user + system) and its standard output."""
+    c0, t0 = children_cpu_seconds(), time.perf_counter()
+    out = subprocess.run(command, check=True, cwd=cwd, capture_output=True, text=True).stdout
+    timed_process.stdout = out
+    return time.perf_counter() - t0, children_cpu_seconds() - c0
 
 
 def truth_snr(truth, read_noise=8.0, sky=50.0, fwhm=2.0):
@@ -143,13 +157,11 @@ def accuracy(found_xy, truth, snr, min_snr=50.0):
 
 
 def run_starcal(tool, fits_path, csv_path, fwhm_px=2.0, gain=1.0):
-    """One starcal process on one frame; returns (process wall s, read wall ms, detect CPU ms)."""
-    t0 = time.perf_counter()
-    out = subprocess.run([tool, "--time", fits_path, csv_path, str(fwhm_px), str(gain)], check=True,
-                         capture_output=True, text=True).stdout
-    seconds = time.perf_counter() - t0
-    read_ms, _, detect_cpu_ms, _ = (float(v) for v in out.strip().split(","))
-    return seconds, read_ms, detect_cpu_ms
+    """One starcal process on one frame; returns (process wall s, process CPU s, read wall ms,
+    DetectStars CPU ms)."""
+    seconds, cpu_seconds = timed_process([tool, "--time", fits_path, csv_path, str(fwhm_px), str(gain)])
+    read_ms, _, detect_cpu_ms, _ = (float(v) for v in timed_process.stdout.strip().split(","))
+    return seconds, cpu_seconds, read_ms, detect_cpu_ms
 
 
 def summary(name, values):
@@ -166,7 +178,7 @@ def main():
     args = parser.parse_args()
     folder = args.folder
     load_before = os.getloadavg()
-    ratios_process, ratios_detect, ratios_sep = [], [], []
+    ratios = {key: [] for key in ("process_cpu", "process_wall", "detect_cpu", "detect_wall", "sep")}
     rows = []
     with tempfile.TemporaryDirectory() as work:
         frames = sorted(glob.glob(os.path.join(folder, "sim*.fits")))
@@ -174,29 +186,35 @@ def main():
             for fits in frames:
                 name = os.path.basename(fits)[:-5]
                 csv_path = os.path.join(work, name + "_timed.csv")
-                starcal_s, read_ms, detect_ms = run_starcal(args.tool, fits, csv_path)
-                sex_xy, _, sex_s = run_sextractor(fits, work)
+                starcal_s, starcal_cpu_s, read_ms, detect_ms = run_starcal(args.tool, fits, csv_path)
+                sex_xy, _, sex_s, sex_cpu_s = run_sextractor(fits, work)
                 data = read_fits16(fits)
                 sep_xy, _, sep_s = run_sep(data)
-                ratios_process.append(sex_s / starcal_s)
-                ratios_detect.append(1e3 * sex_s / detect_ms)
-                ratios_sep.append(1e3 * sep_s / detect_ms)
-                rows.append((repeat, name, 1e3 * starcal_s, read_ms, detect_ms, 1e3 * sex_s, 1e3 * sep_s))
+                ratios["process_cpu"].append(sex_cpu_s / starcal_cpu_s)
+                ratios["process_wall"].append(sex_s / starcal_s)
+                ratios["detect_cpu"].append(1e3 * sex_cpu_s / detect_ms)
+                ratios["detect_wall"].append(1e3 * sex_s / detect_ms)
+                ratios["sep"].append(1e3 * sep_s / detect_ms)
+                rows.append((repeat, name, 1e3 * starcal_s, 1e3 * starcal_cpu_s, read_ms, detect_ms, 1e3 * sex_s,
+                             1e3 * sex_cpu_s, 1e3 * sep_s))
                 if repeat == 0:
                     os.replace(csv_path, os.path.join(work, name + "_first.csv"))
         load_after = os.getloadavg()
         print(f"load average before {load_before[0]:.2f} {load_before[1]:.2f} {load_before[2]:.2f}, "
               f"after {load_after[0]:.2f} {load_after[1]:.2f} {load_after[2]:.2f}")
         print()
-        print("| repeat | frame | starcal process (ms) | of which FITS read (ms) | starcal DetectStars CPU (ms) "
-              "| source-extractor process (ms) | sep CPU (ms) |")
+        print("| repeat | frame | starcal process wall / CPU (ms) | of which FITS read, wall (ms) "
+              "| starcal DetectStars CPU (ms) | source-extractor process wall / CPU (ms) | sep CPU (ms) |")
         print("|---|---|---|---|---|---|---|")
         for r in rows:
-            print(f"| {r[0]} | {r[1]} | {r[2]:.0f} | {r[3]:.0f} | {r[4]:.1f} | {r[5]:.0f} | {r[6]:.0f} |")
+            print(f"| {r[0]} | {r[1]} | {r[2]:.0f} / {r[3]:.0f} | {r[4]:.0f} | {r[5]:.1f} | {r[6]:.0f} / {r[7]:.0f} "
+                  f"| {r[8]:.0f} |")
         print()
-        summary("source-extractor / starcal, process wall (read FITS + detect + write, both)", ratios_process)
-        summary("source-extractor process wall / starcal DetectStars CPU (image in memory)", ratios_detect)
-        summary("sep CPU / starcal DetectStars CPU (both in memory)", ratios_sep)
+        summary("source-extractor / starcal, process CPU (read FITS + detect + write, both)", ratios["process_cpu"])
+        summary("source-extractor / starcal, process wall (read FITS + detect + write, both)", ratios["process_wall"])
+        summary("source-extractor process CPU / starcal DetectStars CPU (image in memory)", ratios["detect_cpu"])
+        summary("source-extractor process wall / starcal DetectStars CPU (image in memory)", ratios["detect_wall"])
+        summary("sep CPU / starcal DetectStars CPU (both in memory)", ratios["sep"])
         print()
         print("| frame | tool | centroid RMS vs truth, isolated SNR>=50 (px/axis) | matched isolated SNR>=50 "
               "| completeness SNR>=10 |")
@@ -208,7 +226,7 @@ def main():
             ours = read_csv(os.path.join(work, name + "_first.csv"))
             ours_xy = [(d["x_px"], d["y_px"]) for d in ours]
             sep_xy, _, _ = run_sep(read_fits16(fits))
-            sex_xy, _, _ = run_sextractor(fits, work)
+            sex_xy, _, _, _ = run_sextractor(fits, work)
             for tool, xy in (("starcal", ours_xy), ("sep", sep_xy.tolist()), ("source-extractor", sex_xy.tolist())):
                 rms, n, bright, completeness = accuracy(xy, truth, snr)
                 print(f"| {name} | {tool} | {rms:.4f} | {n}/{bright} | {completeness:.4f} |")
@@ -219,7 +237,7 @@ def main():
         for fits in sorted(glob.glob(os.path.join(folder, "real_*.fits"))):
             name = os.path.basename(fits)[:-5]
             ours = [d for d in read_csv(os.path.join(folder, name + "_starcal.csv"))]
-            sex_xy, sex_flags, _ = run_sextractor(fits, work)
+            sex_xy, sex_flags, _, _ = run_sextractor(fits, work)
             clean = [(d["x_px"], d["y_px"]) for d in ours if int(d["flags"]) == 0 and d["snr"] >= 20]
             m = match(sex_xy.tolist(), clean)
             diffs = [(sex_xy[k][0] - x, sex_xy[k][1] - y) for k, (x, y) in zip(m, clean) if k >= 0 and sex_flags[k] == 0]
