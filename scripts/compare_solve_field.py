@@ -190,8 +190,10 @@ def main():
     ap.add_argument("--orders", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--skip-image-solve", action="store_true", help="no solve-field run on the images")
     ap.add_argument("--reuse", action="store_true", help="reuse solve-field outputs of an earlier run (no timing)")
-    ap.add_argument("--calibrate-args", default="--distortion-degree 3",
-                    help="options of `starcal calibrate --holdout` (e.g. add --refraction estimate)")
+    ap.add_argument("--calibrate-args",
+                    default="--distortion-degree 3 --sigma-floor-px 0.05 --refraction estimate --pixel-phase 1",
+                    help="options of `starcal calibrate --holdout` (default: the ground models of docs/validation.md; "
+                         "'--distortion-degree 3' for the defaults)")
     ap.add_argument("--solve-corrected-centroids", action="store_true",
                     help="give solve-field the centroids corrected by starcal's estimated pixel phase "
                          "(calibration.json pixel_phase), in solve_<kind>_corrected/")

@@ -13,11 +13,12 @@ Choices (see docs/validation.md):
   as UTC. With no site (below) time enters only through annual aberration and light deflection,
   which change by < 0.4" per 12 h, i.e. < 0.01 px: the unknown zone does not matter.
 - Site: unknown, so no "site" block: the frames are reduced as if taken from the geocentre
-  (space mode: no refraction, no diurnal aberration). Refraction's uniform part is absorbed by
-  each frame's attitude, its linear differential part (a compression along the vertical) by the
-  focal length and the shared distortion polynomial; what is left is the frame-to-frame change
-  of that compression between 40 and 60 deg elevation and the quadratic term, estimated with
-  ERFA in tests/realsky/refraction_budget_test.cc (< 0.1 px).
+  (space mode: no refraction, no diurnal aberration). `starcal calibrate|run --refraction
+  estimate` then fits one zenith and refraction constant shared by the 8 frames (docs/
+  validation.md: A = 52" and a zenith that puts every frame at its file-name elevation within
+  2.6 deg). Without it, refraction's uniform part is absorbed by each frame's attitude and its
+  linear differential part by f and the shared distortion, leaving ~0.024 px RMS
+  (tests/realsky/refraction_budget_test.cc).
 - No pointing_hint: every frame is identified lost-in-space.
 """
 import argparse
