@@ -217,6 +217,13 @@ void SampleTileRowU16(const image::Image& image, int y0, int y1, int tile, doubl
   long long saturated_count = 0, sampled_count = 0;
   for (int y = y0 + stride_y / 2; y < y1; y += stride_y) {
     const uint16_t* row = image.u16_row(y);
+    // The next sampled row (of this tile row or the next one) is fetched while this one is
+    // sampled: the sampling touches every cache line of a row and was waiting on memory.
+    const int next_y = y + stride_y < y1 ? y + stride_y : y1 + stride_y / 2;
+    if (next_y < image.height_px()) {
+      const uint16_t* next = image.u16_row(next_y);
+      for (int x = 0; x < width; x += 32) __builtin_prefetch(next + x);
+    }
     for (int i = 0; i < nx; ++i) {
       const int x0 = i * tile, x1 = std::min(width, x0 + tile);
       const int stride_x = std::max(1, (x1 - x0) / 20);
