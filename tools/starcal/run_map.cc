@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "starcal/analysis/colour_model.h"
 #include "starcal/analysis/temperature.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
@@ -16,6 +17,7 @@ Command AddMap(CLI::App& app) {
   struct Args {
     std::string calibration, pixels, directions, out;
     double temperature_c = NAN;
+    std::string spectral_class;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("--calibration", a->calibration, "calibration.json")->required()->check(CLI::ExistingFile);
@@ -25,6 +27,10 @@ Command AddMap(CLI::App& app) {
   dir->excludes(px);
   sub->add_option("--temperature-c", a->temperature_c,
                   "Temperature (C) for a temperature-dependent calibration");
+  sub->add_option("--spectral-class", a->spectral_class,
+                  "Spectral class (B, A, F, G, K, M) of the stars: applies the calibration's colour_model "
+                  "(unchanged when its type is none)")
+      ->check(CLI::IsMember({"O", "B", "A", "F", "G", "K", "M"}));
   sub->add_option("--out", a->out, "Output CSV (default: standard output)");
   Runner run = [a]() {
     if (a->pixels.empty() && a->directions.empty()) throw OptionsError("map: give --pixels or --directions");
@@ -38,6 +44,11 @@ Command AddMap(CLI::App& app) {
     if (!std::isnan(a->temperature_c))  // f, x0, y0 from the temperature model (analysis/temperature.h)
       cam = analysis::CameraAtTemperature(cam, cj.value("temperature_model", nlohmann::json::object()),
                                           a->temperature_c, a->calibration);
+    if (!a->spectral_class.empty()) {  // per-class distortion correction (analysis/colour_model.h)
+      if (!cj.contains("colour_model"))
+        throw InputError(a->calibration, "no colour_model block (written by starcal analyse) for --spectral-class");
+      cam = analysis::CameraForClass(cam, cj["colour_model"], a->spectral_class[0], a->calibration);
+    }
     std::string text;
     if (!a->pixels.empty()) {
       const CsvTable t = CsvTable::Read(a->pixels);
