@@ -154,26 +154,45 @@ __attribute__((target("avx2"))) void CandidateBlocksAvx2(const uint16_t* a, cons
   }
 }
 
-// The same with 32 lanes: one block per vector.
+// Vertical sums (saturated) of the 32 columns from x, zero past the row's end (masked loads).
+__attribute__((target("avx512bw"))) inline __m512i VerticalSums512(const uint16_t* a, const uint16_t* b,
+                                                                   const uint16_t* c, int x, int width) {
+  if (x >= width) return _mm512_setzero_si512();
+  if (x + kBlock <= width) {
+    return _mm512_adds_epu16(_mm512_adds_epu16(_mm512_loadu_si512(a + x), _mm512_loadu_si512(b + x)),
+                             _mm512_loadu_si512(c + x));
+  }
+  const __mmask32 inside = (1u << (width - x)) - 1u;
+  return _mm512_adds_epu16(
+      _mm512_adds_epu16(_mm512_maskz_loadu_epi16(inside, a + x), _mm512_maskz_loadu_epi16(inside, b + x)),
+      _mm512_maskz_loadu_epi16(inside, c + x));
+}
+
+// The same with 32 lanes, one block per vector, without the vertical buffer: the vertical sums
+// of the previous, current and next block stay in registers, and the columns x - 1 and x + 1
+// come from them by cross-lane permutes. A partial last block is read with masked loads (lanes
+// past the row are zero, as the padding of the AVX2 version).
 __attribute__((target("avx512bw"))) void CandidateBlocksAvx512(const uint16_t* a, const uint16_t* b, const uint16_t* c,
                                                                const uint16_t* next, const uint16_t* bound, int width,
-                                                               uint16_t* vertical, uint64_t* candidates) {
-  int x = 0;
-  for (; x + 32 <= width; x += 32) {
-    _mm_prefetch(reinterpret_cast<const char*>(next + x), _MM_HINT_T0);
-    const __m512i va = _mm512_loadu_si512(a + x);
-    const __m512i vb = _mm512_loadu_si512(b + x);
-    const __m512i vc = _mm512_loadu_si512(c + x);
-    _mm512_storeu_si512(vertical + x, _mm512_adds_epu16(_mm512_adds_epu16(va, vb), vc));
-  }
-  for (; x < width; ++x) vertical[x] = static_cast<uint16_t>(std::min(a[x] + b[x] + c[x], 65535));
+                                                               uint64_t* candidates) {
   const int words = (width + kBlock - 1) / kBlock;
+  // Lane i of permutex2var(p, index, q) is lane index[i] of the 64 lanes (p, q).
+  alignas(64) static const uint16_t kLeft[32] = {31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46,
+                                                 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62};
+  alignas(64) static const uint16_t kRight[32] = {1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13, 14, 15, 16,
+                                                  17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32};
+  const __m512i left_index = _mm512_load_si512(kLeft), right_index = _mm512_load_si512(kRight);
+  __m512i previous = _mm512_setzero_si512(), current = VerticalSums512(a, b, c, 0, width);
   for (int word = 0; word < words; ++word) {
-    const uint16_t* v = vertical + word * kBlock;
-    const __m512i sum = _mm512_adds_epu16(_mm512_adds_epu16(_mm512_loadu_si512(v - 1), _mm512_loadu_si512(v)),
-                                          _mm512_loadu_si512(v + 1));
+    _mm_prefetch(reinterpret_cast<const char*>(next + word * kBlock), _MM_HINT_T0);
+    const __m512i following = VerticalSums512(a, b, c, (word + 1) * kBlock, width);
+    const __m512i left = _mm512_permutex2var_epi16(previous, left_index, current);     // columns x - 1
+    const __m512i right = _mm512_permutex2var_epi16(current, right_index, following);  // columns x + 1
+    const __m512i sum = _mm512_adds_epu16(_mm512_adds_epu16(left, current), right);
     if (_mm512_cmpgt_epu16_mask(sum, _mm512_set1_epi16(static_cast<short>(bound[word]))) != 0)
       candidates[word / 64] |= uint64_t{1} << (word % 64);
+    previous = current;
+    current = following;
   }
 }
 #endif
@@ -274,7 +293,7 @@ std::vector<Run> ThresholdRunsU16(const image::Image& image, const BackgroundMap
 #ifdef STARCAL_HAVE_X86
     const uint16_t* next = y + 2 < height ? image.u16_row(y + 2) : c;
     if (vectorization == Vectorization::kAvx512) {
-      CandidateBlocksAvx512(a, b, c, next, bound, width, vertical, candidates.data());
+      CandidateBlocksAvx512(a, b, c, next, bound, width, candidates.data());
     } else if (vectorization == Vectorization::kAvx2) {
       CandidateBlocksAvx2(a, b, c, next, bound, width, vertical, candidates.data());
     } else {
