@@ -90,6 +90,27 @@ void ComponentPeaks(const image::Image& image, const BackgroundMap& background, 
   }
 }
 
+// Asks the memory system for the pixels of rows [y0, y1] x columns [x0, x1] (clamped to the
+// image): star windows are scattered over a frame far larger than the caches, so each is
+// fetched from memory; requested a few stars ahead, the fetches overlap the work.
+void Prefetch(const image::Image& image, int x0, int x1, int y0, int y1) {
+  x0 = std::max(0, x0);
+  y0 = std::max(0, y0);
+  x1 = std::min(image.width_px() - 1, x1);
+  y1 = std::min(image.height_px() - 1, y1);
+  if (x0 > x1) return;
+  const size_t pixel_bytes = image.is_integer() ? sizeof(uint16_t) : sizeof(float);
+  for (int y = y0; y <= y1; ++y) {
+    const char* row = image.is_integer() ? reinterpret_cast<const char*>(image.u16_row(y))
+                                         : reinterpret_cast<const char*>(image.f32_row(y));
+    for (size_t offset = x0 * pixel_bytes; offset <= x1 * pixel_bytes; offset += 64) __builtin_prefetch(row + offset);
+    __builtin_prefetch(row + x1 * pixel_bytes);
+  }
+}
+
+// How many components or stars ahead their pixels are prefetched.
+constexpr size_t kPrefetchAhead = 6;
+
 // Brightest pixel in the 3x3 neighbourhood of (x, y), inside the image.
 void BrightestNear(const image::Image& image, int* x, int* y) {
   int bx = *x, by = *y;
@@ -125,7 +146,12 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   const std::vector<Component> components = FindComponents(image, background, options.threshold_sigma);
   summary.components = static_cast<int>(components.size());
   std::vector<Peak> peaks;
-  for (const Component& c : components) {
+  for (size_t k = 0; k < components.size(); ++k) {
+    const Component& c = components[k];
+    if (k + kPrefetchAhead < components.size()) {
+      const Component& ahead = components[k + kPrefetchAhead];
+      if (ahead.pixel_count <= 400) Prefetch(image, ahead.x_min - 1, ahead.x_max + 1, ahead.y_min - 1, ahead.y_max + 1);
+    }
     if (c.pixel_count > options.max_component_px) { ++summary.too_large; continue; }
     if (c.pixel_count < options.min_component_px) continue;
     ComponentPeaks(image, background, c, options.threshold_sigma, &peaks);
@@ -144,6 +170,10 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   std::vector<Detection> detections;
   StarWindow window;
   for (size_t peak_index = 0; peak_index < peaks.size(); ++peak_index) {
+    if (peak_index + kPrefetchAhead < peaks.size()) {
+      const Peak& ahead = peaks[peak_index + kPrefetchAhead];
+      Prefetch(image, ahead.x - radius - 1, ahead.x + radius + 1, ahead.y - radius - 1, ahead.y + radius + 1);
+    }
     const Peak& peak = peaks[peak_index];
     int px = peak.x, py = peak.y;
     BrightestNear(image, &px, &py);
