@@ -15,6 +15,7 @@
 #include "starcal/calibrate/accuracy.h"
 #include "starcal/calibrate/joint_calibration.h"
 #include "starcal/calibrate/refraction_model.h"
+#include "starcal/calibrate/refraction_search.h"
 #include "starcal/camera/camera_model.h"
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
@@ -237,6 +238,27 @@ TEST(RefractionEstimate, OptionsAreChecked) {
   o.distortion_degree = 0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("pixel-phase"), std::string::npos);
+  o = Options(false);
+  o.sigma_floor_px = -0.1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("sigma floor"), std::string::npos);
+  // No stars: the search finds nothing (CalibrateJoint then throws SolveError, not a wrong zenith).
+  EXPECT_FALSE(SearchZenith({}, Eigen::VectorXd(), Eigen::MatrixXd(), 0.1, 1000).found);
+}
+
+TEST(RefractionEstimate, SpaceFramesGiveNoZenithAboveEveryStar) {
+  // Stars all around the sky (a space series): no zenith has every star above 5 deg elevation.
+  std::vector<ZenithSearchStar> stars;
+  for (int i = 0; i < 6; ++i) {
+    ZenithSearchStar st;
+    st.direction_icrs = (i % 2 ? -1.0 : 1.0) * Eigen::Vector3d::Unit(i / 2);
+    st.cam_from_icrs = Eigen::Quaterniond::FromTwoVectors(st.direction_icrs, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    st.focal_length_mm = 35.0;
+    st.sigma_mm = 1e-3;
+    stars.push_back(st);
+  }
+  const ZenithSearchResult r = SearchZenith(stars, Eigen::VectorXd::Ones(12), Eigen::MatrixXd(), 5.0 * kDegToRad, 2000);
+  EXPECT_FALSE(r.found);
 }
 
 }  // namespace

@@ -206,6 +206,7 @@ class JointSolver {
   std::vector<PreparedStar> stars_;
   std::vector<bool> frame_used_;
   int iterations_ = 0;
+  ZenithSearchResult search_;  // the zenith search, when FitRefraction ran one
 
  private:
   // The cost of star k with the given sigma (mm) at the current degree.
@@ -374,10 +375,6 @@ class JointSolver {
   std::array<double, 3> zenith_ = {0, 0, 1};      // unit vector, ICRS axes
   std::array<double, 2> refraction_ab_ = {0, 0};  // A, B (rad)
 
- public:
-  ZenithSearchResult search_;                // the zenith search, when one was run
-
- private:
   // The linearised problem around the current solution and the zenith search on it.
   ZenithSearchResult SearchForZenith() const {
     std::vector<int> column_of_frame(frames_.size(), -1);

@@ -79,7 +79,8 @@ std::string HoldoutCsv(const HoldoutSummary& summary);
 nlohmann::json HoldoutJson(const HoldoutSummary& summary);
 // Held-out stars as CSV: fold, frame_id, catalog_id, x_px, y_px, x_pred_px, y_pred_px,
 // dx_px, dy_px (residual corrected - predicted, px), used, ra_apparent_deg, dec_apparent_deg (the
-// star's apparent direction used in the fit, ICRS axes).
+// star's apparent direction of the frame, ICRS axes, before any estimated refraction; x_px, y_px
+// are the measured centroids before any pixel-phase correction).
 std::string HoldoutStarsCsv(const HoldoutSummary& summary,
                             const std::vector<calibrate::CalibrationFrame>& frames,
                             double pixel_pitch_um);
