@@ -260,17 +260,20 @@ std::vector<double> TileCentres(int size, int tile, int count) {
 
 // 3x3 median filter of a grid (edges use the neighbours that exist).
 std::vector<float> MedianFilter3(const std::vector<float>& grid, int nx, int ny) {
-  std::vector<float> out(grid.size()), window;
+  std::vector<float> out(grid.size());
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
-      window.clear();
+      float window[9];
+      int n = 0;
       for (int dj = -1; dj <= 1; ++dj)
         for (int di = -1; di <= 1; ++di) {
           const int a = i + di, b = j + dj;
-          if (a >= 0 && a < nx && b >= 0 && b < ny) window.push_back(grid[b * nx + a]);
+          if (a >= 0 && a < nx && b >= 0 && b < ny) window[n++] = grid[b * nx + a];
         }
-      std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
-      out[j * nx + i] = window[window.size() / 2];
+      // Insertion sort of <= 9 values (the element of rank n/2, as nth_element would give).
+      for (int k = 1; k < n; ++k)
+        for (int m = k; m > 0 && window[m] < window[m - 1]; --m) std::swap(window[m], window[m - 1]);
+      out[j * nx + i] = window[n / 2];
     }
   return out;
 }
