@@ -8,8 +8,10 @@
 #include <random>
 
 #include "analysis_series.h"
+#include "starcal/analysis/analyses.h"
 #include "starcal/analysis/colour_model.h"
 #include "starcal/calibrate/joint_calibration.h"
+#include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
 #include "starcal/core/rotation.h"
 
@@ -215,6 +217,29 @@ TEST(ColourModel, InjectedLateralColourReproducedByTheClassCamera) {
   EXPECT_LT(err_k, 0.05);
   EXPECT_LT(err_m, err_k + 0.015);
   EXPECT_LT(err_m, 0.5 * err_m_mean);
+}
+
+TEST(ColourModel, RunAnalysesWritesTheBlock) {
+  const ClassSeries cs = MakeClassSeries({{'M', 0.2}});
+  const std::string dir = std::string(STARCAL_BINARY_DIR) + "/test_analysis_colour";
+  AnalysisInput in;
+  in.frames = &cs.series.frames;
+  in.result = &cs.result;
+  in.contexts = cs.series.contexts;
+  in.focal_start_mm = 125;
+  AnalysisOptions o;
+  o.series_distortion_maps = false;
+  const AnalysisOutcome out = RunAnalyses(in, o, dir);
+  ASSERT_TRUE(out.colour_model.has_value());
+  EXPECT_EQ(*out.colour_model, ColourModelJson(cs.colour));  // same data, same block
+  EXPECT_EQ((*out.colour_model)["type"], "per_class_polynomial");
+  const auto& sc = out.summary["analyses"]["spectral_classes"];
+  EXPECT_EQ(sc["colour_term_in_model"], true);
+  EXPECT_EQ(sc["colour_test"]["dof"], 30);
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(dir + "/analysis/colour_model.json")), *out.colour_model);
+  // Classes skipped (too few stars each): no block.
+  o.classes.min_stars = 100000;
+  EXPECT_FALSE(RunAnalyses(in, o, dir).colour_model.has_value());
 }
 
 TEST(ColourModel, NoInjectionNoTermAndCameraUnchanged) {
