@@ -168,6 +168,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     gain_e_per_adu = keyword && *keyword > 0 ? *keyword : 0.0;
   }
   std::vector<Detection> detections;
+  detections.reserve(peaks.size());
   StarWindow window;
   for (size_t peak_index = 0; peak_index < peaks.size(); ++peak_index) {
     if (peak_index + kPrefetchAhead < peaks.size()) {

@@ -279,8 +279,8 @@ std::vector<Run> ThresholdRunsU16(const image::Image& image, const BackgroundMap
   std::vector<int> active;
   // Vertical sums at [kPad, kPad + width) with zeros around (see CandidateBlocksAvx2).
   constexpr int kPad = 32;
-  std::vector<uint16_t> vertical_storage(kPad + words * kBlock + kPad, 0);
-  uint16_t* vertical = vertical_storage.data() + kPad;
+  std::vector<uint16_t> vertical_storage(vectorization == Vectorization::kAvx2 ? kPad + words * kBlock + kPad : 0, 0);
+  uint16_t* vertical = vertical_storage.empty() ? nullptr : vertical_storage.data() + kPad;
   std::vector<float> threshold(width);  // valid in the candidate blocks of the current row
   std::vector<Run> runs;
   runs.reserve(2 * static_cast<size_t>(height));  // one allocation for a typical star field, not ~12 doublings
@@ -373,6 +373,9 @@ std::vector<Component> FindComponents(const image::Image& image, const Backgroun
   std::vector<Run> runs = image.is_integer() ? ThresholdRunsU16(image, background, threshold_sigma, resolved)
                                              : ThresholdRunsF32(image, background, threshold_sigma);
   std::vector<int> index_of_root(runs.size(), -1);
+  int roots = 0;
+  for (int i = 0; i < static_cast<int>(runs.size()); ++i) roots += Find(runs, i) == i;
+  components.reserve(roots);  // one allocation (fresh pages are expensive to touch in some VMs)
   for (int i = 0; i < static_cast<int>(runs.size()); ++i) {
     const int root = Find(runs, i);
     if (index_of_root[root] < 0) {
