@@ -10,6 +10,8 @@ DEMO_OUT ?= demo-out
 SAN_BUILD ?= build-sanitize
 # Extra ctest arguments of the sanitized run (e.g. SAN_CTEST_ARGS="-L fast" for a subset).
 SAN_CTEST_ARGS ?=
+# Optimisation of the sanitized build: -O1 compiles ~2x faster than -O2 and keeps ASan's reports exact.
+SAN_OPT ?= -O1 -DNDEBUG
 FUZZ_BUILD ?= build-fuzz
 FUZZ_SECONDS ?= 5
 FUZZ_JOBS ?= $(JOBS)
@@ -35,7 +37,8 @@ test: deps build
 
 # Sanitized suite: every UBSan finding is fatal, ASan reports leaks too.
 test-sanitize: deps
-	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=Release -DSTARCAL_SANITIZE=ON -DSTARCAL_BUILD_BENCH=OFF
+	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=Release -DSTARCAL_SANITIZE=ON -DSTARCAL_BUILD_BENCH=OFF \
+	  "-DCMAKE_CXX_FLAGS_RELEASE=$(SAN_OPT)"
 	cmake --build $(SAN_BUILD) -j$(JOBS)
 	cd $(SAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
 	  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \

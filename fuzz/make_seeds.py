@@ -97,20 +97,21 @@ def hip2_line(hip, sn, nc, ra_rad, de_rad, plx, pmra, pmde, hp, bv):
 
 
 def catalogues():
+    # Invented stars (made-up numbers and places in the two formats), not catalogue records.
     main = "\n".join([
-        hip_main_line(25, 6.28, 0.07936537, -44.29029741, 13.74, 58.36, -108.64, 0.763, 2, "C", "G3IV"),
-        hip_main_line(91262, 0.03, 279.23410832, 38.78299311, 128.93, 201.02, 287.46, -0.001, 1, "", "A0Vvar"),
-        hip_main_line(32349, -1.44, 101.28854105, -16.71314306, 379.21, -546.01, -1223.08, 0.009, 2, "O", "A0m..."),
+        hip_main_line(101, 6.5, 12.5, -30.25, 10.0, 50.0, -100.0, 0.75, 2, "C", "G2V"),
+        hip_main_line(20202, 1.5, 200.0, 45.5, 100.0, 150.0, 250.0, 0.0, 1, "", "A1V"),
+        hip_main_line(30303, -1.0, 95.0, -15.0, 300.0, -500.0, -1000.0, 0.01, 2, "O", "B9..."),
     ]) + "\n"
-    put("fuzz_hip_main", "three.dat", main)
-    put("fuzz_hip_main", "three.dat.gz", gzip.compress(main.encode(), mtime=0))
+    put("fuzz_catalog_i239", "synthetic.txt", main)
+    put("fuzz_catalog_i239", "synthetic.txt.gz", gzip.compress(main.encode(), mtime=0))
     hip2 = "\n".join([
-        hip2_line(25, 5, 1, 0.0013852, -0.7730488, 13.81, 58.46, -109.11, 6.4068, 0.761),
-        hip2_line(91262, 5, 1, 4.8735661, 0.6769063, 130.23, 200.94, 286.23, 0.0868, -0.001),
-        hip2_line(32349, 7, 2, 1.7677953, -0.2917512, 379.21, -546.01, -1223.07, -1.0876, 0.009),
+        hip2_line(101, 5, 1, 0.2181662, -0.5279621, 10.5, 50.5, -100.5, 6.6, 0.75),
+        hip2_line(20202, 5, 1, 3.4906585, 0.7941248, 101.0, 151.0, 251.0, 1.6, 0.0),
+        hip2_line(30303, 7, 2, 1.6580628, -0.2617994, 301.0, -501.0, -1001.0, -0.9, 0.01),
     ]) + "\n"
-    put("fuzz_hip2", "three.dat", hip2)
-    put("fuzz_hip2", "three.dat.gz", gzip.compress(hip2.encode(), mtime=0))
+    put("fuzz_catalog_i311", "synthetic.txt", hip2)
+    put("fuzz_catalog_i311", "synthetic.txt.gz", gzip.compress(hip2.encode(), mtime=0))
     # Stellarium Star1 file, grid level 0 (20 zones), two records in zone 0 and one in zone 7.
     header = struct.pack("<Iiiiiiii", 0x835f040a, 0, 0, 0, 0, -2000, 12000, 256)
     sizes = [0] * 20

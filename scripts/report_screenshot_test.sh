@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # report.html in headless Chromium (ctest report_browser_test; also makes the README screenshot).
 #   scripts/report_screenshot_test.sh STARCAL WORKDIR [FRAMES] [SCREENSHOT.png]
-# Simulates a short OG-VT rotation series, runs `starcal run` (stepwise, with the truth) and
+# Simulates three short OG-VT rotation series, runs `starcal run` (joint + analyses, with the truth) and
 # `starcal report`, loads the page in headless Chromium and checks that the page's status says
 # every figure rendered, that every plot container holds a drawn Plotly figure and that the
 # browser logged no console errors. Exit 77 (skip) without /usr/bin/chromium or plotly.min.js.
@@ -18,9 +18,13 @@ if [ ! -f "$plotly" ]; then echo "SKIP: $plotly absent (scripts/install-js-deps.
 export STARCAL_PLOTLY_JS="$plotly"
 rm -rf "$work"
 mkdir -p "$work"
-"$starcal" simulate --preset ogvt --mode rotation --frames "$frames" --out "$work/series" > "$work/simulate.log"
-"$starcal" run "$work/series/manifest.json" --out "$work/out" --method stepwise \
+# Three series at different lens temperatures and the lens's design grid, so that every analysis
+# (temperature, spectral classes, design distortion, repeatability) and so every figure exists.
+"$starcal" simulate --preset ogvt --mode rotation --series 3 --frames "$frames" --temperature-start-c 18 \
+  --temperature-end-c 19 --out "$work/series" > "$work/simulate.log"
+"$starcal" run "$work/series/manifest.json" --out "$work/out" --design-grid "$work/series/design_distortion.csv" \
   --truth "$work/series/truth.json" --quiet > "$work/run.log"
+grep -q "; 0 notes)" "$work/run.log" || { echo "FAIL: the report has notes (figures missing)"; cat "$work/run.log"; exit 1; }
 grep -q "^report: " "$work/run.log" || { echo "FAIL: starcal run wrote no report"; cat "$work/run.log"; exit 1; }
 rm "$work/out/report.html"
 "$starcal" report "$work/out" > "$work/report.log"

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "analysis_args.h"
 #include "commands.h"
 #include "common.h"
 #include "identify_args.h"
@@ -23,37 +24,15 @@ namespace starcal::cli {
 namespace {
 
 struct AnalyseArgs {
-  std::string manifest, out, truth, design_grid, focal_model = "auto", grid = "20x20", classes = "BAFGKM";
-  int degree = 5, min_points = 400, class_degree = 1, class_min_stars = 30;
-  double target_kf = 0.99;
-  bool no_series_maps = false;
+  std::string manifest, out, truth;
+  int degree = 5;
+  AnalysisArgs analysis;
   IdentifyArgs id;
 };
 
-analysis::FillGrid ParseGrid(const std::string& text) {
-  analysis::FillGrid g;
-  char x = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d", &g.cols, &x, &g.rows) != 3 || (x != 'x' && x != 'X'))
-    throw OptionsError("--grid must look like 20x20, not '" + text + "'");
-  return g;
-}
-
 int RunAnalyse(const AnalyseArgs& a) {
   const series::Manifest m = series::ReadManifest(a.manifest);
-  analysis::AnalysisOptions ao;
-  ao.fill_grid = ParseGrid(a.grid);
-  ao.selection.target_fill = a.target_kf;
-  ao.selection.min_points = a.min_points;
-  ao.temperature.focal_model = a.focal_model;
-  ao.classes.degree = a.class_degree;
-  ao.classes.min_stars = a.class_min_stars;
-  ao.classes.classes = a.classes;
-  ao.series_fit.distortion_degree = a.degree;
-  ao.series_fit.num_threads = a.id.threads;
-  ao.series_distortion_maps = !a.no_series_maps;
-  ao.design_grid_path = a.design_grid;
-  std::string why;
-  if (!ao.IsValid(&why)) throw OptionsError("analyse: " + why);
+  const analysis::AnalysisOptions ao = MakeAnalysisOptions(a.analysis, a.degree);
 
   const catalog::Catalog cat = LoadCatalogFor(m, a.id.quiet);
   ProgressPrinter progress("identify", a.id.quiet);
@@ -65,40 +44,23 @@ int RunAnalyse(const AnalyseArgs& a) {
   const double f0 = pipeline::MeanIdentifiedFocalLengthMm(reports, m.camera.focal_length_mm);
   calibrate::JointOptions jo;
   jo.distortion_degree = a.degree;
-  jo.num_threads = a.id.threads;
+  jo.num_threads = 1;  // deterministic: see RunCalibration in run_calibrate.cc
   const calibrate::CalibrationResult result = calibrate::CalibrateJoint(frames, sensor, f0, jo);
 
-  // Frame contexts from the manifest: time since the first frame, platform angle.
-  std::map<std::string, const series::FrameSpec*> spec_of;
-  for (const auto& f : m.frames) spec_of[f.id] = &f;
-  analysis::AnalysisInput in;
-  in.frames = &frames;
-  in.result = &result;
-  in.focal_start_mm = f0;
-  for (const auto& f : frames) {
-    analysis::FrameContext c;
-    const series::FrameSpec* s = spec_of.count(f.frame_id) ? spec_of[f.frame_id] : nullptr;
-    if (s) {
-      c.time_s = astrometry::SecondsBetween(m.frames.front().time, s->time);
-      c.platform_angle_deg = s->platform_angle_deg;
-    }
-    in.contexts.push_back(c);
-  }
   MakeDirectories(a.out);
-  const analysis::AnalysisOutcome outcome = analysis::RunAnalyses(in, ao, a.out);
+  std::printf("joint calibration of %d frames, %d series; residual RMS %.4f um (without distortion %.4f um)\n",
+              static_cast<int>(frames.size()), static_cast<int>(result.series.size()), result.fit.residual_rms_um,
+              result.fit.residual_rms_uncorrected_um);
+  const analysis::AnalysisOutcome outcome = RunSeriesAnalyses(m, frames, result, f0, ao, a.out, false);
 
   // Outputs of calibrate, with the temperature model.
   nlohmann::json opts = IdentifyArgsJson(a.id);
   opts["method"] = "joint";
   opts["distortion_degree"] = a.degree;
-  opts["grid"] = a.grid;
-  opts["target_kf"] = a.target_kf;
-  opts["min_points"] = a.min_points;
-  opts["focal_model"] = a.focal_model;
-  opts["class_degree"] = a.class_degree;
-  opts["design_grid"] = a.design_grid;
+  AddAnalysisArgsJson(a.analysis, &opts);
   nlohmann::json cj = calibrate::CalibrationJson(result, frames, Provenance(CommandLine(), opts, &m));
   if (outcome.temperature_model) cj["temperature_model"] = analysis::TemperatureModelJson(*outcome.temperature_model);
+  if (outcome.colour_model) cj["colour_model"] = *outcome.colour_model;
   WriteFileAtomic(a.out + "/calibration.json", cj.dump(2) + "\n");
   std::vector<calibrate::FrameReport> out_reports = reports;
   for (size_t i = 0; i < out_reports.size(); ++i) {
@@ -108,19 +70,6 @@ int RunAnalyse(const AnalyseArgs& a) {
     if (!result.frames[k].used) out_reports[i].status = "rejected", out_reports[i].reason = result.frames[k].reason;
   }
   WriteFrameTables(a.out, out_reports, &result, frame_of_report);
-
-  std::printf("joint calibration of %d frames, %d series; residual RMS %.4f um (without distortion %.4f um)\n",
-              static_cast<int>(frames.size()), static_cast<int>(result.series.size()), result.fit.residual_rms_um,
-              result.fit.residual_rms_uncorrected_um);
-  for (const auto& [name, block] : outcome.summary["analyses"].items()) {
-    const std::string status = block.value("status", std::string("?"));
-    std::printf("  %-24s %s%s\n", name.c_str(), status.c_str(),
-                status == "ok" ? "" : (": " + block.value("reason", std::string())).c_str());
-  }
-  const auto& t = outcome.summary["analyses"]["temperature"];
-  if (t.contains("model"))
-    std::printf("  temperature model on %s: df/dT = %.4f +- %.4f um/C\n", t["model"]["sensor"].get<std::string>().c_str(),
-                t["model"]["focal_slope_um_per_c"].get<double>(), t["model"]["focal_slope_sigma_um_per_c"].get<double>());
 
   if (!a.truth.empty() && outcome.temperature_model) {
     const sim::Truth truth = sim::ReadTruth(a.truth);
@@ -153,16 +102,7 @@ Command AddAnalyse(CLI::App& app) {
   sub->add_option("manifest", a->manifest, "Series manifest (JSON)")->required();
   sub->add_option("--out", a->out, "Output folder")->required();
   sub->add_option("--distortion-degree", a->degree, "Degree of the distortion polynomials")->check(CLI::Range(1, 8))->capture_default_str();
-  sub->add_option("--grid", a->grid, "Field-fill grid, COLSxROWS")->capture_default_str();
-  sub->add_option("--target-kf", a->target_kf, "Field fill the frame selection must reach")->check(CLI::Range(0.01, 1.0))->capture_default_str();
-  sub->add_option("--min-points", a->min_points, "Identified stars the frame selection must hold")->check(CLI::Range(0, 100000000))->capture_default_str();
-  sub->add_option("--focal-model", a->focal_model, "f(T): linear, quadratic or auto")
-      ->check(CLI::IsMember({"auto", "linear", "quadratic"}))->capture_default_str();
-  sub->add_option("--class-degree", a->class_degree, "Degree of the per-spectral-class residual fields")->check(CLI::Range(0, 5))->capture_default_str();
-  sub->add_option("--class-min-stars", a->class_min_stars, "Classes with fewer used stars are skipped")->check(CLI::Range(1, 100000000))->capture_default_str();
-  sub->add_option("--classes", a->classes, "Spectral classes analysed")->capture_default_str();
-  sub->add_option("--design-grid", a->design_grid, "Design distortion CSV x_px,y_px,dx_um,dy_um");
-  sub->add_flag("--no-series-maps", a->no_series_maps, "Skip the per-series calibrations of the temperature maps");
+  AddAnalysisArgs(sub, &a->analysis);
   sub->add_option("--truth", a->truth, "truth.json of a simulation: checks the temperature model")->check(CLI::ExistingFile);
   AddIdentifyArgs(sub, &a->id);
   return {sub, [a]() { return RunAnalyse(*a); }};

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "analysis_args.h"
 #include "commands.h"
 #include "common.h"
 #include "identify_args.h"
@@ -34,6 +35,8 @@ struct CalibrateArgs {
   std::string refraction = "none";  // none | estimate (ground frames without a site)
   double sigma_floor_px = 0.0;      // joint fit: per-star sigma floor (px)
   int pixel_phase = 0;              // joint fit: pixel-phase harmonics per axis (0 = off)
+  bool no_analyses = false;  // run: skip the series analyses
+  AnalysisArgs analysis;     // run: options of the series analyses
   IdentifyArgs id;
 };
 
@@ -122,10 +125,10 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
       o.loss = a.loss;
       o.outlier_threshold = a.outlier_sigma;
       o.refraction.estimate = a.refraction == "estimate";
-      if (o.refraction.estimate && m.site)
-        throw OptionsError("--refraction estimate: the manifest gives a site, whose refraction is already applied");
       o.sigma_floor_px = a.sigma_floor_px;
       o.pixel_phase_harmonics = a.pixel_phase;
+      if (o.refraction.estimate && m.site)
+        throw OptionsError("--refraction estimate: the manifest gives a site, whose refraction is already applied");
       // One Ceres thread: its multi-threaded cost/gradient/Schur sums depend on the thread
       // schedule, which changed the last digits of calibration.json between --threads 1 and 2.
       o.num_threads = 1;
@@ -140,6 +143,16 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
     return calibrate::CalibrateStepwise(fr, sensor, f0, o);
   };
   const calibrate::CalibrationResult result = calibrator(frames);
+  MakeDirectories(a.out);
+  // `run`: the series analyses (docs/analyses.md) into <out>/analysis, before calibration.json,
+  // which gets their temperature model.
+  std::optional<analysis::AnalysisOutcome> analyses;
+  if (full_run && !a.no_analyses) {
+    if (a.degree < 1)
+      std::fprintf(stderr, "analyses skipped: they need --distortion-degree >= 1\n");
+    else
+      analyses = RunSeriesAnalyses(m, frames, result, f0, MakeAnalysisOptions(a.analysis, a.degree), a.out, a.id.quiet);
+  }
   // Reports get the calibration's frame outcome.
   std::vector<calibrate::FrameReport> out_reports = reports;
   for (size_t i = 0; i < out_reports.size(); ++i) {
@@ -151,9 +164,13 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
       out_reports[i].reason = result.frames[k].reason;
     }
   }
-  MakeDirectories(a.out);
-  const nlohmann::json prov = Provenance(CommandLine(), CalibrateArgsJson(a), &m);
-  WriteFileAtomic(a.out + "/calibration.json", calibrate::CalibrationJson(result, frames, prov).dump(2) + "\n");
+  nlohmann::json options = CalibrateArgsJson(a);
+  if (analyses) AddAnalysisArgsJson(a.analysis, &options);
+  nlohmann::json calibration = calibrate::CalibrationJson(result, frames, Provenance(CommandLine(), options, &m));
+  if (analyses && analyses->temperature_model)
+    calibration["temperature_model"] = analysis::TemperatureModelJson(*analyses->temperature_model);
+  if (analyses && analyses->colour_model) calibration["colour_model"] = *analyses->colour_model;
+  WriteFileAtomic(a.out + "/calibration.json", calibration.dump(2) + "\n");
   WriteFrameTables(a.out, out_reports, &result, frame_of_report);
   const double pitch = m.camera.pixel_pitch_um;
   std::printf("%s calibration of %d frames (%d stars used, %d rejected) in %.2f s\n", result.method.c_str(),
@@ -199,15 +216,52 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
       if (it == truth.frame_ids.end()) throw InputError(a.truth, "no truth for frame " + f.frame_id);
       true_att.push_back(truth.cam_from_icrs[it - truth.frame_ids.begin()]);
     }
-    camera::CameraModel true_cam = truth.camera;
-    // Truth at the series' mean focal length (it follows temperature).
-    double fsum = 0;
-    for (const auto& f : frames) {
-      const auto it = std::find(truth.frame_ids.begin(), truth.frame_ids.end(), f.frame_id);
-      fsum += truth.focal_length_mm[it - truth.frame_ids.begin()];
+    // Per series: its own x0, y0, f against the truth at the series' mean true f (f follows the
+    // temperature); frames of other series are left out. Pooled: RMS over series (frame-weighted
+    // for attitudes), max of the maxima.
+    calibrate::TruthComparison cmp;
+    nlohmann::json per_series = nlohmann::json::array();
+    Eigen::Vector3d att_err2 = Eigen::Vector3d::Zero(), att_sig2 = Eigen::Vector3d::Zero();
+    double map2 = 0, x02 = 0, y02 = 0, f2 = 0;
+    for (const auto& si : result.series) {
+      calibrate::CalibrationResult one = result;
+      one.camera.focal_length_mm = si.focal_length_mm;
+      one.camera.principal_point_mm = {si.principal_point_u_mm, si.principal_point_v_mm};
+      double fsum = 0;
+      int n = 0;
+      for (size_t k = 0; k < frames.size(); ++k) {
+        if (frames[k].series != si.series && result.series.size() > 1) {
+          one.frames[k].used = false;
+          continue;
+        }
+        const auto it = std::find(truth.frame_ids.begin(), truth.frame_ids.end(), frames[k].frame_id);
+        fsum += truth.focal_length_mm[it - truth.frame_ids.begin()];
+        ++n;
+      }
+      if (n == 0) continue;
+      camera::CameraModel true_cam = truth.camera;
+      true_cam.focal_length_mm = fsum / n;
+      const auto c = calibrate::CompareWithTruth(one, true_cam, true_att, std::max(1, a.degree));
+      per_series.push_back({{"series", si.series}, {"frames", c.frames}, {"mapping_error_rms_um", c.mapping_rms_um},
+                            {"mapping_error_max_um", c.mapping_max_um}, {"x0_error_um", c.x0_error_um},
+                            {"y0_error_um", c.y0_error_um}, {"f_error_um", c.f_error_um}});
+      map2 += c.mapping_rms_um * c.mapping_rms_um;
+      cmp.mapping_max_um = std::max(cmp.mapping_max_um, c.mapping_max_um);
+      att_err2 += c.attitude_error_rms_arcsec.cwiseAbs2() * c.frames;
+      att_sig2 += c.attitude_sigma_rms_arcsec.cwiseAbs2() * c.frames;
+      cmp.frames += c.frames;
+      x02 += c.x0_error_um * c.x0_error_um, y02 += c.y0_error_um * c.y0_error_um, f2 += c.f_error_um * c.f_error_um;
     }
-    true_cam.focal_length_mm = fsum / frames.size();
-    const auto cmp = calibrate::CompareWithTruth(result, true_cam, true_att, std::max(1, a.degree));
+    const double ns = std::max<size_t>(1, per_series.size());
+    cmp.mapping_rms_um = std::sqrt(map2 / ns);
+    if (cmp.frames > 0) {
+      cmp.attitude_error_rms_arcsec = (att_err2 / cmp.frames).cwiseSqrt();
+      cmp.attitude_sigma_rms_arcsec = (att_sig2 / cmp.frames).cwiseSqrt();
+    }
+    // One series: its signed errors; several: their RMS over the series.
+    cmp.x0_error_um = per_series.size() == 1 ? per_series[0]["x0_error_um"].get<double>() : std::sqrt(x02 / ns);
+    cmp.y0_error_um = per_series.size() == 1 ? per_series[0]["y0_error_um"].get<double>() : std::sqrt(y02 / ns);
+    cmp.f_error_um = per_series.size() == 1 ? per_series[0]["f_error_um"].get<double>() : std::sqrt(f2 / ns);
     nlohmann::json acc = {
         {"mapping_error_rms_um", cmp.mapping_rms_um},
         {"mapping_error_max_um", cmp.mapping_max_um},
@@ -216,7 +270,8 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
         {"x0_error_um", cmp.x0_error_um}, {"y0_error_um", cmp.y0_error_um}, {"f_error_um", cmp.f_error_um},
         {"residual_rms_um", result.fit.residual_rms_um}, {"expected_rms_um", result.fit.expected_rms_um},
         {"residual_rms_uncorrected_um", result.fit.residual_rms_uncorrected_um},
-        {"frames", cmp.frames}, {"method", result.method}, {"seconds", result.fit.seconds}};
+        {"frames", cmp.frames}, {"method", result.method}, {"seconds", result.fit.seconds},
+        {"series", per_series}};
     WriteFileAtomic(a.out + "/accuracy.json", acc.dump(2) + "\n");
     std::printf("  vs truth: mapping error RMS %.4f um, max %.4f um; attitude error RMS (x, y, z) = "
                 "(%.4f, %.4f, %.4f)\" vs predicted (%.4f, %.4f, %.4f)\"; x0 %+.3f um, y0 %+.3f um, f %+.3f um\n",
@@ -230,7 +285,9 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   if (full_run) {  // the report; a missing Plotly.js is a warning for `run`
     try {
       const report::ReportSummary s = report::WriteReport(a.out, report::ReportOptions{});
-      std::printf("report: %s (%d figures)\n", s.path.c_str(), s.figures);
+      std::printf("report: %s (%d figures, %.1f MB; %zu notes)\n", s.path.c_str(), s.figures, s.bytes / 1e6,
+                  s.notes.size());
+      for (const auto& note : s.notes) std::printf("  report note: %s\n", note.c_str());
     } catch (const Error& e) {
       std::fprintf(stderr, "warning: no report.html: %s\n", e.what());
     }
@@ -248,9 +305,12 @@ Command AddCalibrate(CLI::App& app) {
 }
 
 Command AddRun(CLI::App& app) {
-  auto* sub = app.add_subcommand("run", "Whole chain on a manifest: identify -> calibrate -> outputs");
+  auto* sub = app.add_subcommand(
+      "run", "Whole chain on a manifest: detect -> identify -> calibrate -> analyses -> report.html (resumable)");
   auto a = std::make_shared<CalibrateArgs>();
   AddCalibrateArgs(sub, a.get());
+  AddAnalysisArgs(sub, &a->analysis);
+  sub->add_flag("--no-analyses", a->no_analyses, "Skip the series analyses (analysis/*, temperature model)");
   return {sub, [a]() { return RunCalibration(*a, true); }};
 }
 

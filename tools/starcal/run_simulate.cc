@@ -7,13 +7,34 @@
 
 #include "commands.h"
 #include "common.h"
+#include "starcal/core/atomic_file.h"
+#include "starcal/core/csv.h"
 #include "starcal/core/error.h"
 #include "starcal/sim/simulator.h"
 
 namespace starcal::cli {
 
+namespace {
+
+// The simulated lens's true distortion D (SPEC sign: corrected = measured + D) on a 17 x 13
+// pixel grid corner to corner, in the design-grid format `starcal analyse --design-grid` reads
+// (x_px,y_px,dx_um,dy_um): what an optical design program would export for this lens.
+std::string DesignGridCsv(const camera::CameraModel& lens) {
+  CsvWriter csv({"x_px", "y_px", "dx_um", "dy_um"});
+  const int cols = 17, rows = 13;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const Eigen::Vector2d px((lens.sensor.width_px - 1.0) * c / (cols - 1), (lens.sensor.height_px - 1.0) * r / (rows - 1));
+      const Eigen::Vector2d d_um = lens.DistortionMm(lens.sensor.SensorMmFromPixel(px)) * 1e3;
+      csv.Add(px.x()).Add(px.y()).Add(d_um.x()).Add(d_um.y()).EndRow();
+    }
+  return csv.text();
+}
+
+}  // namespace
+
 Command AddSimulate(CLI::App& app) {
-  auto* sub = app.add_subcommand("simulate", "Simulate a calibration series: manifest, detections CSVs and truth.json");
+  auto* sub = app.add_subcommand("simulate", "Simulate a calibration series: manifest, detections CSVs, truth.json, design_distortion.csv");
   struct Args {
     std::string preset = "ogvt", mode = "rotation", out, catalog, catalog_format = "auto";
     std::string distortion = "brown_conrady", start = "2016-07-02T21:00:00.000Z";
@@ -185,9 +206,10 @@ Command AddSimulate(CLI::App& app) {
     const catalog::Catalog cat = catalog::Catalog::Load(co);
     std::fprintf(stderr, "catalogue: %s\n", cat.description().c_str());
     const auto frames = sim::SimulateSeries(o, cat, co, a->out);
+    WriteFileAtomic(a->out + "/design_distortion.csv", DesignGridCsv(sim::ReadTruth(a->out + "/truth.json").camera));
     size_t stars = 0;
     for (const auto& f : frames) stars += f.stars.size();
-    std::printf("simulated %zu frames, %.1f stars per frame -> %s/manifest.json, truth.json\n",
+    std::printf("simulated %zu frames, %.1f stars per frame -> %s/manifest.json, truth.json, design_distortion.csv\n",
                 frames.size(), double(stars) / frames.size(), a->out.c_str());
     return 0;
   };

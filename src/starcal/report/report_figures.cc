@@ -105,20 +105,62 @@ void AddFillBlocks(const ReportInputs& in, const ReportOptions& o, std::vector<R
   out->push_back(FigureBlock(kFill, std::move(k)));
 }
 
+// Per-frame x0, y0, f of the series analyses (analysis/temperature_frames.csv: attitude + x0, y0,
+// f and attitude + f fits of each frame with the calibrated distortion applied) in the layout of
+// the stepwise fit.details: x0, y0 as "step1" (6-parameter fit), f as "step2" (x0, y0 fixed).
+// Null when the file is absent.
+json DetailsFromAnalysis(const ReportInputs& in) {
+  const AnalysisFile* file = nullptr;
+  for (const auto& a : in.analysis)
+    if (a.name == "temperature_frames.csv" && a.table) file = &a;
+  if (!file) return json();
+  const CsvTable& t = *file->table;
+  for (const char* c : {"frame_id", "series", "f_mm", "f_sigma_um", "x0_px", "y0_px", "x0_sigma_um", "y0_sigma_um"})
+    if (!t.HasColumn(c)) return json();
+  std::map<std::string, json> frames_of_series;
+  std::vector<std::string> order;
+  for (size_t r = 0; r < t.num_rows(); ++r) {
+    const std::string series = t.Field(r, t.Column("series"));
+    if (!frames_of_series.count(series)) order.push_back(series), frames_of_series[series] = json::array();
+    const Eigen::Vector2d pp_um =
+        in.camera.sensor.SensorMmFromPixel({t.Number(r, t.Column("x0_px")), t.Number(r, t.Column("y0_px"))}) * 1e3;
+    frames_of_series[series].push_back({{"frame_id", t.Field(r, t.Column("frame_id"))},
+                                        {"step1_x0_offset_um", pp_um.x()},
+                                        {"step1_sigma_x0_um", t.Number(r, t.Column("x0_sigma_um"))},
+                                        {"step1_y0_offset_um", pp_um.y()},
+                                        {"step1_sigma_y0_um", t.Number(r, t.Column("y0_sigma_um"))},
+                                        {"step2_f_mm", t.Number(r, t.Column("f_mm"))}});
+  }
+  json details = json::array();
+  for (const auto& s : order) details.push_back({{"series", s}, {"frames", frames_of_series[s]}});
+  return details;
+}
+
 void AddIntrinsicsBlocks(const ReportInputs& in, std::vector<ReportBlock>* out) {
-  // Per frame: the stepwise method's per-frame fits (calibration.json fit.details).
+  // Per frame: the stepwise method's per-frame fits (calibration.json fit.details), or else the
+  // per-frame fits of the series analyses.
   const json* details = nullptr;
   const auto& fit = in.calibration.contains("fit") ? in.calibration["fit"] : json();
   if (fit.is_object() && fit.contains("details") && fit["details"].contains("series"))
     details = &fit["details"]["series"];
+  const json analysis_details = DetailsFromAnalysis(in);
+  const bool from_analysis = !(details && details->is_array() && !details->empty()) && !analysis_details.empty();
+  if (from_analysis) details = &analysis_details;
   std::map<std::string, double> exposure_of;
   for (const auto& f : in.frames) exposure_of[f.frame_id] = f.exposure_ms;
   if (details && details->is_array() && !details->empty()) {
     Figure fig;
     fig.id = "fig-intrinsics-per-frame";
-    fig.title = "x0, y0 and f per frame (stepwise steps 1-2), by series and exposure";
-    fig.caption = "Step 1 fits x0, y0, f per frame without distortion; step 2 fits f with x0, y0 "
-                  "fixed. Error bars: 1-sigma. x0, y0 are offsets from the sensor centre.";
+    if (from_analysis) {
+      fig.title = "x0, y0 and f per frame (analysis/temperature_frames.csv), by series and exposure";
+      fig.caption = "Each frame alone with the calibrated distortion applied: x0, y0 from the fit of attitude, "
+                    "x0, y0, f; f from the fit of attitude and f with the series' x0, y0. Error bars: 1-sigma. "
+                    "x0, y0 are offsets from the sensor centre.";
+    } else {
+      fig.title = "x0, y0 and f per frame (stepwise steps 1-2), by series and exposure";
+      fig.caption = "Step 1 fits x0, y0, f per frame without distortion; step 2 fits f with x0, y0 "
+                    "fixed. Error bars: 1-sigma. x0, y0 are offsets from the sensor centre.";
+    }
     std::map<std::string, std::array<json, 9>> groups;  // "series, exposure" -> columns
     int index = 0;
     for (const auto& series : *details) {
@@ -152,8 +194,8 @@ void AddIntrinsicsBlocks(const ReportInputs& in, std::vector<ReportBlock>* out) 
       };
       fig.data.push_back(trace(g[2], g[3], "y", key, true));
       fig.data.push_back(trace(g[4], g[5], "y2", key, false));
-      fig.data.push_back(trace(g[6], g[7], "y3", key + " step 1", false));
-      json step2 = trace(g[8], json(), "y3", key + " step 2", true);
+      if (!from_analysis) fig.data.push_back(trace(g[6], g[7], "y3", key + " step 1", false));
+      json step2 = trace(g[8], json(), "y3", key + (from_analysis ? " f" : " step 2"), true);
       step2["marker"] = {{"symbol", "x"}, {"size", 5}};
       fig.data.push_back(step2);
     }
@@ -323,7 +365,7 @@ void AddTemperatureFigure(const ReportInputs& in, const json& details, std::vect
   }
   Figure fig;
   fig.id = "fig-f-vs-temperature";
-  fig.title = "f (stepwise step 2) against each temperature sensor, with the fitted line";
+  fig.title = "f per frame (stepwise step 2, or the per-frame fit of the analyses) against each temperature sensor, with the fitted line";
   fig.caption = "Least-squares line per sensor; the legend gives slope +- 1-sigma and correlation r.";
   int axis = 0;
   for (const auto& sensor : sensors) {
