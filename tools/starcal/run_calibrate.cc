@@ -77,6 +77,9 @@ nlohmann::json CalibrateArgsJson(const CalibrateArgs& a) {
   j["loss"] = a.loss;
   j["outlier_sigma"] = a.outlier_sigma;
   j["stepwise_iterations"] = a.stepwise_iterations;
+  j["refraction"] = a.refraction;
+  j["sigma_floor_px"] = a.sigma_floor_px;
+  j["pixel_phase"] = a.pixel_phase;
   return j;
 }
 

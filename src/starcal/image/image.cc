@@ -3,10 +3,35 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <new>
+
+#include <sys/mman.h>
 
 #include "starcal/core/error.h"
 
 namespace starcal::image {
+
+namespace detail {
+
+void* AllocatePixelBlock(size_t bytes) {
+  constexpr size_t kHugePage = size_t{2} << 20;
+  void* block = nullptr;
+  if (bytes >= 2 * kHugePage) {
+    const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    if (posix_memalign(&block, kHugePage, rounded) != 0) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    madvise(block, rounded, MADV_HUGEPAGE);  // a hint: without THP the pages are just 4 kB
+#endif
+    return block;
+  }
+  block = std::malloc(bytes == 0 ? 1 : bytes);
+  if (block == nullptr) throw std::bad_alloc();
+  return block;
+}
+
+void FreePixelBlock(void* block) noexcept { std::free(block); }
+
+}  // namespace detail
 
 const char* PixelFormatName(PixelFormat format) {
   switch (format) {

@@ -10,6 +10,27 @@
 
 namespace starcal::image {
 
+namespace detail {
+// Pixel storage: blocks of 4 MB and more are 2 MB aligned and marked for transparent huge pages
+// (madvise), so that filling a 40 MB frame takes ~20 page faults instead of ~10,000 (in this VM
+// a 4 kB fault costs ~24 us: ~0.25 s per frame). Smaller blocks come from malloc.
+void* AllocatePixelBlock(size_t bytes);
+void FreePixelBlock(void* block) noexcept;
+template <class T>
+struct PixelAllocator {
+  using value_type = T;
+  PixelAllocator() = default;
+  template <class U>
+  PixelAllocator(const PixelAllocator<U>&) {}
+  T* allocate(size_t n) { return static_cast<T*>(AllocatePixelBlock(n * sizeof(T))); }
+  void deallocate(T* p, size_t) noexcept { FreePixelBlock(p); }
+  template <class U>
+  bool operator==(const PixelAllocator<U>&) const { return true; }
+  template <class U>
+  bool operator!=(const PixelAllocator<U>&) const { return false; }
+};
+}  // namespace detail
+
 // How the pixel values are stored. Integer formats keep the exact values read from the file
 // (8-bit data is widened to uint16 storage, never 16-bit data narrowed to 8); everything
 // else (FITS BITPIX 32/-32/-64, scaled data, colour averaged to grey) is stored as float.
@@ -66,8 +87,8 @@ class Image {
   int width_px_ = 0;
   int height_px_ = 0;
   PixelFormat format_ = PixelFormat::kUint16;
-  std::vector<uint16_t> u16_;
-  std::vector<float> f32_;
+  std::vector<uint16_t, detail::PixelAllocator<uint16_t>> u16_;
+  std::vector<float, detail::PixelAllocator<float>> f32_;
   std::map<std::string, std::string> metadata_;
 };
 
