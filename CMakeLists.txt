@@ -69,7 +69,8 @@ if(STARCAL_BUILD_TESTS)
       STARCAL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       STARCAL_BINARY_DIR="${CMAKE_BINARY_DIR}")
     include(GoogleTest)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+    # LABELS: the executable, so that `ctest -L` can run the tests of chosen executables.
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS ${name})
   endfunction()
   add_subdirectory(tests)
 endif()

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -121,10 +122,15 @@ std::vector<Pairing> MatchNearest(const std::vector<detect::Detection>& detectio
   std::vector<double> d1(nd, 1e300), d2(nd, 1e300), p1(np, 1e300);
   // Spatial hash of detections with cell = tolerance.
   const double cell = std::max(tolerance_px * ambiguity_ratio, 1.0);
-  std::unordered_map<long long, std::vector<size_t>> grid;
-  auto key = [cell](double x, double y) {
-    return (static_cast<long long>(std::floor(x / cell)) << 32) ^
-           static_cast<long long>(static_cast<unsigned>(static_cast<int>(std::floor(y / cell))));
+  std::unordered_map<unsigned long long, std::vector<size_t>> grid;
+  // Cell (cx, cy) -> key: both indices as 32-bit two's complement, unsigned arithmetic (a left
+  // shift of a negative signed value is undefined behaviour; cells left of or above the sensor
+  // have negative indices).
+  auto cell_key = [](long long cx, long long cy) {
+    return (static_cast<unsigned long long>(static_cast<uint32_t>(cx)) << 32) | static_cast<uint32_t>(cy);
+  };
+  auto key = [cell, &cell_key](double x, double y) {
+    return cell_key(static_cast<long long>(std::floor(x / cell)), static_cast<long long>(std::floor(y / cell)));
   };
   for (size_t i = 0; i < nd; ++i) grid[key(detections[i].x_px, detections[i].y_px)].push_back(i);
   for (size_t j = 0; j < np; ++j) {
@@ -133,7 +139,7 @@ std::vector<Pairing> MatchNearest(const std::vector<detect::Detection>& detectio
     const long long cy = static_cast<long long>(std::floor(y / cell));
     for (long long gx = cx - 1; gx <= cx + 1; ++gx)
       for (long long gy = cy - 1; gy <= cy + 1; ++gy) {
-        auto it = grid.find((gx << 32) ^ static_cast<long long>(static_cast<unsigned>(static_cast<int>(gy))));
+        auto it = grid.find(cell_key(gx, gy));
         if (it == grid.end()) continue;
         for (size_t i : it->second) {
           const double d = std::hypot(detections[i].x_px - x, detections[i].y_px - y);
