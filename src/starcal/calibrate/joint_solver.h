@@ -285,21 +285,28 @@ class JointSolver {
       if (degree_ > 0) problem.AddResidualBlock(cost, loss, q, in, coeffs_.data());
       else problem.AddResidualBlock(cost, loss, q, in);
     }
-    if (refraction_active_ && problem.HasParameterBlock(zenith_.data())) {
-      problem.SetManifold(zenith_.data(), new ceres::SphereManifold<3>);
-      if (!options_.refraction.fit_b) problem.SetManifold(refraction_ab_.data(), new ceres::SubsetManifold(2, {1}));
-      ordering->AddElementToGroup(zenith_.data(), 1);
-      ordering->AddElementToGroup(refraction_ab_.data(), 1);
-    }
+    // Elimination order: the attitudes (group 0, eliminated by the Schur complement), then every
+    // other block in a group of its own, in a fixed order. Ceres orders the blocks of one group by
+    // their addresses (a std::set<double*>), and the heap places coeffs_ before or after
+    // intrinsics_ depending on earlier allocations (e.g. of the identification threads): one shared
+    // group made the reduced system's block order, and so the last digits of the solution, vary
+    // from run to run.
     for (size_t i = 0; i < frames_.size(); ++i)
       if (frame_used_[i] && problem.HasParameterBlock(quats_[i].data())) {
         problem.SetManifold(quats_[i].data(), new ceres::QuaternionManifold);
         ordering->AddElementToGroup(quats_[i].data(), 0);
       }
+    int group = 1;
     for (auto& in : intrinsics_)
-      if (problem.HasParameterBlock(in.data())) ordering->AddElementToGroup(in.data(), 1);
+      if (problem.HasParameterBlock(in.data())) ordering->AddElementToGroup(in.data(), group++);
     if (degree_ > 0 && problem.HasParameterBlock(coeffs_.data()))
-      ordering->AddElementToGroup(coeffs_.data(), 1);
+      ordering->AddElementToGroup(coeffs_.data(), group++);
+    if (refraction_active_ && problem.HasParameterBlock(zenith_.data())) {
+      problem.SetManifold(zenith_.data(), new ceres::SphereManifold<3>);
+      if (!options_.refraction.fit_b) problem.SetManifold(refraction_ab_.data(), new ceres::SubsetManifold(2, {1}));
+      ordering->AddElementToGroup(zenith_.data(), group++);
+      ordering->AddElementToGroup(refraction_ab_.data(), group++);
+    }
     if (problem.NumResidualBlocks() == 0) {
       delete ordering;
       throw SolveError("no frame has enough identified stars to calibrate");
