@@ -64,7 +64,8 @@ fuzz:
 	  -DCMAKE_BUILD_TYPE=Release -DSTARCAL_BUILD_FUZZ=ON -DSTARCAL_SANITIZE=ON -DSTARCAL_BUILD_BENCH=OFF \
 	  "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link -fno-sanitize-recover=undefined" \
 	  "-DCMAKE_C_FLAGS=-fsanitize=fuzzer-no-link -fno-sanitize-recover=undefined"
-	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_all
+	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_all fuzz_make_image_seeds
+	$(FUZZ_BUILD)/fuzz/fuzz_make_image_seeds $(FUZZ_BUILD)/fuzz/generated-seeds
 	./fuzz/run_fuzz.sh $(FUZZ_BUILD)/fuzz $(FUZZ_SECONDS) $(FUZZ_JOBS)
 
 bench: deps build
