@@ -62,14 +62,7 @@ int RunAnalyse(const AnalyseArgs& a) {
   if (outcome.temperature_model) cj["temperature_model"] = analysis::TemperatureModelJson(*outcome.temperature_model);
   if (outcome.colour_model) cj["colour_model"] = *outcome.colour_model;
   WriteFileAtomic(a.out + "/calibration.json", cj.dump(2) + "\n");
-  std::vector<calibrate::FrameReport> out_reports = reports;
-  for (size_t i = 0; i < out_reports.size(); ++i) {
-    const int k = frame_of_report[i];
-    if (k < 0) continue;
-    out_reports[i].solution = result.frames[k];
-    if (!result.frames[k].used) out_reports[i].status = "rejected", out_reports[i].reason = result.frames[k].reason;
-  }
-  WriteFrameTables(a.out, out_reports, &result, frame_of_report);
+  WriteFrameTables(a.out, WithCalibrationOutcome(reports, result, frame_of_report), &result, frame_of_report);
 
   if (!a.truth.empty() && outcome.temperature_model) {
     const sim::Truth truth = sim::ReadTruth(a.truth);

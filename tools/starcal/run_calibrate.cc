@@ -156,17 +156,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
     else
       analyses = RunSeriesAnalyses(m, frames, result, f0, MakeAnalysisOptions(a.analysis, a.degree), a.out, a.id.quiet);
   }
-  // Reports get the calibration's frame outcome.
-  std::vector<calibrate::FrameReport> out_reports = reports;
-  for (size_t i = 0; i < out_reports.size(); ++i) {
-    const int k = frame_of_report[i];
-    if (k < 0) continue;
-    out_reports[i].solution = result.frames[k];
-    if (!result.frames[k].used) {
-      out_reports[i].status = "rejected";
-      out_reports[i].reason = result.frames[k].reason;
-    }
-  }
+  const std::vector<calibrate::FrameReport> out_reports = WithCalibrationOutcome(reports, result, frame_of_report);
   nlohmann::json options = CalibrateArgsJson(a);
   if (analyses) AddAnalysisArgsJson(a.analysis, &options);
   nlohmann::json calibration = calibrate::CalibrationJson(result, frames, Provenance(CommandLine(), options, &m));
