@@ -153,13 +153,7 @@ TEST(ImagesEndToEnd, DetectedImagesCalibrateAsWellAsExactNoiseDetections) {
   double images_ss = 0, exact_ss = 0;
   const int seeds = 4;
   for (int seed = 1; seed <= seeds; ++seed) {
-    sim::SimulationOptions o;
-    o.width_px = 1024;
-    o.height_px = 768;
-    o.pixel_pitch_um = 6.9;
-    o.focal_length_mm = 35.0;
-    o.principal_point_offset_um = {25.0, -15.0};
-    o.brown_conrady = {-2.0e-3, 2.0e-4, 0.0, 1.0e-5, -1.0e-5};
+    sim::SimulationOptions o = sim::SimulationOptions::Tetra3();
     o.frames = 12;
     o.rotation_step_deg = 30.0;
     o.stars_per_frame = 200;

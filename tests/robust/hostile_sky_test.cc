@@ -34,13 +34,7 @@ const catalog::Catalog& DefaultCatalogue() {
 
 // tetra3-like camera (1024 x 768, 6.9 um, f = 35 mm), 24 frames of a rotation series.
 sim::SimulationOptions SmallSeries() {
-  sim::SimulationOptions o;
-  o.width_px = 1024;
-  o.height_px = 768;
-  o.pixel_pitch_um = 6.9;
-  o.focal_length_mm = 35.0;
-  o.principal_point_offset_um = {25.0, -15.0};
-  o.brown_conrady = {-2.0e-3, 2.0e-4, 0.0, 1.0e-5, -1.0e-5};
+  sim::SimulationOptions o = sim::SimulationOptions::Tetra3();
   o.frames = 24;
   o.rotation_step_deg = 15.0;
   o.stars_per_frame = 80;

@@ -131,15 +131,7 @@ Command AddSimulate(CLI::App& app) {
   sub->add_option("--hot-pixel-fraction", im.hot_pixel_fraction, "Fraction of hot pixels")->check(CLI::Range(0.0, 0.0099))->capture_default_str();
   sub->add_option("--hot-pixel-e-per-s", im.hot_pixel_e_per_s, "Extra dark current of hot pixels (e/s)")->capture_default_str();
   Runner run = [a, hostile]() {
-    sim::SimulationOptions o;
-    if (a->preset == "tetra3") {
-      o.width_px = 1024;
-      o.height_px = 768;
-      o.pixel_pitch_um = 6.9;
-      o.focal_length_mm = 35.0;
-      o.principal_point_offset_um = {25.0, -15.0};
-      o.brown_conrady = {-2.0e-3, 2.0e-4, 0.0, 1.0e-5, -1.0e-5};
-    }
+    sim::SimulationOptions o = a->preset == "tetra3" ? sim::SimulationOptions::Tetra3() : sim::SimulationOptions();
     if (a->width > 0) o.width_px = static_cast<int>(a->width);
     if (a->height_px > 0) o.height_px = static_cast<int>(a->height_px);
     if (a->pitch > 0) o.pixel_pitch_um = a->pitch;

@@ -22,6 +22,17 @@ namespace starcal::sim {
 
 using nlohmann::json;
 
+SimulationOptions SimulationOptions::Tetra3() {
+  SimulationOptions o;
+  o.width_px = 1024;
+  o.height_px = 768;
+  o.pixel_pitch_um = 6.9;
+  o.focal_length_mm = 35.0;
+  o.principal_point_offset_um = {25.0, -15.0};
+  o.brown_conrady = {-2.0e-3, 2.0e-4, 0.0, 1.0e-5, -1.0e-5};
+  return o;
+}
+
 bool SimulationOptions::IsValid(std::string* error) const {
   auto fail = [error](const std::string& m) {
     if (error) *error = m;

@@ -70,6 +70,10 @@ struct SimulationOptions {
   // Rendered 16-bit FITS frames instead of detections CSVs (simulate --images).
   ImageSeriesOptions images;
   bool IsValid(std::string* error) const;
+  // The tetra3 preset: the defaults with the camera of the real tetra3 frames (1024 x 768,
+  // 6.9 um, f = 35 mm) and its simulated lens (principal point offset (25, -15) um, Brown-Conrady
+  // k1 -2e-3, k2 2e-4, k3 0, p1 1e-5, p2 -1e-5).
+  static SimulationOptions Tetra3();
 };
 
 // The true camera at the reference temperature.
