@@ -7,7 +7,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+# Optimisation of Release builds; the sanitized build passes its own (-O1, Makefile SAN_OPT).
+set(STARCAL_RELEASE_FLAGS "-O2 -DNDEBUG" CACHE STRING "Compiler flags of a Release build")
+set(CMAKE_CXX_FLAGS_RELEASE "${STARCAL_RELEASE_FLAGS}")
 
 option(STARCAL_SANITIZE "Build with ASan + UBSan" OFF)
 option(STARCAL_BUILD_TESTS "Build the unit tests" ON)

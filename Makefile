@@ -2,30 +2,37 @@
 #   make demo   install what is missing, build, simulate an OG-VT rotation series, calibrate it
 #   make test   build and run the test suite
 # and for CI / robustness work (docs/robustness.md):
-#   make test-sanitize   the test suite built with ASan + UBSan in $(SAN_BUILD)
-#   make test-sanitize-ci  the part of it CI runs (SAN_CI_TESTS)
-#   make fuzz            libFuzzer targets (clang) built in $(FUZZ_BUILD), each run FUZZ_SECONDS
+#   make test-sanitize   the whole test suite built with clang, ASan + UBSan in $(SAN_BUILD), then
+#                        a short run of every libFuzzer target of the same build (what CI runs)
+#   make fuzz            the libFuzzer targets of $(SAN_BUILD), each run FUZZ_SECONDS
 BUILD ?= build
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= demo-out
+# Unity batches (CMake UNITY_BUILD): the sources of a target compiled UNITY_BATCH at a time, so
+# the heavy headers (Eigen, Ceres, nlohmann-json) are parsed and their templates compiled once
+# per batch. Halves a build from scratch (docs/robustness.md); UNITY=OFF for one file per unit.
+UNITY ?= ON
+UNITY_BATCH ?= 16
+UNITY_FLAGS = -DCMAKE_UNITY_BUILD=$(UNITY) -DCMAKE_UNITY_BUILD_BATCH_SIZE=$(UNITY_BATCH)
 SAN_BUILD ?= build-sanitize
-# Extra ctest arguments of the sanitized run (e.g. SAN_CTEST_ARGS="-L fast" for a subset).
+# Extra ctest arguments of the sanitized run (e.g. SAN_CTEST_ARGS="-L test_core" for a subset).
 SAN_CTEST_ARGS ?=
 # Optimisation of the sanitized build (-O1: ASan's reports stay exact, the tests run fast enough).
 SAN_OPT ?= -O1 -DNDEBUG
-# The sanitized subset CI runs (docs/robustness.md): the modules that parse input files and
-# handle the stars (core, catalog, image, detect, camera, astrometry, identify). The whole
-# sanitized suite costs ~43 CPU-minutes to compile, more than CI's 20 minutes on 2 cores.
-SAN_CI_TESTS ?= test_core test_catalog test_image test_detect test_camera test_astrometry test_identify_lis
 SAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
-empty :=
-space := $(empty) $(empty)
-FUZZ_BUILD ?= build-fuzz
+# The sanitized build is also the fuzz build: every library carries libFuzzer's coverage
+# instrumentation (-fsanitize=fuzzer-no-link), the fuzz targets link -fsanitize=fuzzer.
+SAN_FLAGS = -fsanitize=fuzzer-no-link -fno-sanitize-recover=undefined
 FUZZ_SECONDS ?= 5
 FUZZ_JOBS ?= $(JOBS)
+# Seconds per fuzz target in the short run that ends `make test-sanitize`.
+FUZZ_SMOKE_SECONDS ?= 5
+# Writes the image seeds, then runs every fuzz target; append the seconds per target and the jobs.
+FUZZ_RUN = $(SAN_BUILD)/fuzz/fuzz_make_image_seeds $(SAN_BUILD)/fuzz/generated-seeds && \
+  ./fuzz/run_fuzz.sh $(SAN_BUILD)/fuzz
 
-.PHONY: all deps build demo test test-sanitize test-sanitize-ci fuzz bench clean
+.PHONY: all deps build demo test test-sanitize fuzz bench clean
 
 all: build
 
@@ -33,7 +40,7 @@ deps:
 	./scripts/install-deps.sh
 
 $(BUILD)/CMakeCache.txt:
-	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(UNITY_FLAGS)
 
 build: $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j$(JOBS)
@@ -44,32 +51,26 @@ demo: deps build
 test: deps build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)
 
-# Sanitized suite: every UBSan finding is fatal, ASan reports leaks too.
+# Sanitized suite (clang: its ASan + UBSan build of the whole tree costs a third of GCC's):
+# every UBSan finding is fatal, ASan reports leaks too.
 $(SAN_BUILD)/CMakeCache.txt:
-	cmake -S . -B $(SAN_BUILD) -DCMAKE_BUILD_TYPE=Release -DSTARCAL_SANITIZE=ON -DSTARCAL_BUILD_BENCH=OFF \
-	  "-DCMAKE_CXX_FLAGS_RELEASE=$(SAN_OPT)"
+	cmake -S . -B $(SAN_BUILD) -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+	  -DCMAKE_BUILD_TYPE=Release -DSTARCAL_SANITIZE=ON -DSTARCAL_BUILD_FUZZ=ON -DSTARCAL_BUILD_BENCH=OFF \
+	  "-DSTARCAL_RELEASE_FLAGS=$(SAN_OPT)" $(UNITY_FLAGS) \
+	  "-DCMAKE_CXX_FLAGS=$(SAN_FLAGS)" "-DCMAKE_C_FLAGS=$(SAN_FLAGS)"
 
 test-sanitize: deps $(SAN_BUILD)/CMakeCache.txt
 	cmake --build $(SAN_BUILD) -j$(JOBS)
 	cd $(SAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j$(JOBS) $(SAN_CTEST_ARGS)
+	$(FUZZ_RUN) $(FUZZ_SMOKE_SECONDS) $(FUZZ_JOBS)
 
-# CI's share of it: the executables of SAN_CI_TESTS only.
-test-sanitize-ci: deps $(SAN_BUILD)/CMakeCache.txt
-	cmake --build $(SAN_BUILD) -j$(JOBS) --target $(SAN_CI_TESTS)
-	cd $(SAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j$(JOBS) -L '^($(subst $(space),|,$(SAN_CI_TESTS)))$$'
-
-# libFuzzer targets (needs clang and libclang-rt-14-dev): build, then a short run of each.
-fuzz:
-	cmake -S . -B $(FUZZ_BUILD) -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-	  -DCMAKE_BUILD_TYPE=Release -DSTARCAL_BUILD_FUZZ=ON -DSTARCAL_SANITIZE=ON -DSTARCAL_BUILD_BENCH=OFF \
-	  "-DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link -fno-sanitize-recover=undefined" \
-	  "-DCMAKE_C_FLAGS=-fsanitize=fuzzer-no-link -fno-sanitize-recover=undefined"
-	cmake --build $(FUZZ_BUILD) -j$(JOBS) --target fuzz_all fuzz_make_image_seeds
-	$(FUZZ_BUILD)/fuzz/fuzz_make_image_seeds $(FUZZ_BUILD)/fuzz/generated-seeds
-	./fuzz/run_fuzz.sh $(FUZZ_BUILD)/fuzz $(FUZZ_SECONDS) $(FUZZ_JOBS)
+# libFuzzer targets (the sanitized build's): build, write the image seeds, run each FUZZ_SECONDS.
+fuzz: deps $(SAN_BUILD)/CMakeCache.txt
+	cmake --build $(SAN_BUILD) -j$(JOBS) --target fuzz_all fuzz_make_image_seeds
+	$(FUZZ_RUN) $(FUZZ_SECONDS) $(FUZZ_JOBS)
 
 bench: deps build
 	./scripts/bench.sh $(BUILD)
 
 clean:
-	rm -rf $(BUILD) $(DEMO_OUT) $(SAN_BUILD) $(FUZZ_BUILD)
+	rm -rf $(BUILD) $(DEMO_OUT) $(SAN_BUILD)

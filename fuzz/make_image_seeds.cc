@@ -1,5 +1,5 @@
 // Writes the image seed corpora (<folder>/fuzz_{fits,tiff,png,jpeg}/; `make fuzz` uses
-// build-fuzz/fuzz/generated-seeds, they are not committed) with the format
+// build-sanitize/fuzz/generated-seeds, they are not committed) with the format
 // libraries themselves, through the writers of the image tests (tests/image/write_helpers.h).
 // Usage: fuzz_make_image_seeds <corpus folder>
 #include <cstdint>

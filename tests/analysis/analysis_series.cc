@@ -70,4 +70,10 @@ Series MakeSeries(const SeriesSpec& sp) {
   return s;
 }
 
+calibrate::CalibrationResult CalibrateSeries(const Series& s, int degree) {
+  calibrate::JointOptions o;
+  o.distortion_degree = degree;
+  return calibrate::CalibrateJoint(s.frames, s.truth.sensor, 125.0, o);
+}
+
 }  // namespace starcal::analysis::testing

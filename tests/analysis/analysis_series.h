@@ -8,6 +8,7 @@
 
 #include "starcal/analysis/attitude_accuracy.h"
 #include "starcal/calibrate/calibration_frame.h"
+#include "starcal/calibrate/joint_calibration.h"
 #include "starcal/camera/camera_model.h"
 
 namespace starcal::analysis::testing {
@@ -33,5 +34,9 @@ struct Series {
 // OG-VT sensor, Brown-Conrady truth (~1.5 um RMS beyond a pinhole).
 camera::CameraModel TruthCamera();
 Series MakeSeries(const SeriesSpec& spec);
+
+// The joint calibration of a series with its defaults, a distortion polynomial of `degree`,
+// the first 125 mm focal-length guess.
+calibrate::CalibrationResult CalibrateSeries(const Series& s, int degree = 5);
 
 }  // namespace starcal::analysis::testing

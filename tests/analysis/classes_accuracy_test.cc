@@ -17,12 +17,6 @@
 namespace starcal::analysis {
 namespace {
 
-calibrate::CalibrationResult Calibrate(const testing::Series& s, int degree = 5) {
-  calibrate::JointOptions o;
-  o.distortion_degree = degree;
-  return calibrate::CalibrateJoint(s.frames, s.truth.sensor, 125.0, o);
-}
-
 const ClassField& Class(const SpectralClassAnalysis& a, char c) {
   for (const auto& f : a.classes)
     if (f.spectral_class == c) return f;
@@ -37,7 +31,7 @@ TEST(SpectralClasses, InjectedLateralColourRecoveredWithinNoise) {
   spec.t_start_c = spec.t_end_c = 20;
   spec.lateral_colour_um = {{'M', 0.2}};
   const auto s = testing::MakeSeries(spec);
-  const auto r = Calibrate(s);
+  const auto r = testing::CalibrateSeries(s);
   const SpectralClassAnalysis a = AnalyseSpectralClasses(s.frames, r, SpectralClassOptions{});
   ASSERT_TRUE(a.ok) << a.reason;
   const auto& b = Class(a, 'B');
@@ -64,7 +58,7 @@ TEST(SpectralClasses, ClassWithThreeStarsSkippedWithReason) {
   for (auto& f : s.frames)
     for (auto& st : f.stars)
       if (st.spectral_class == 'A' && o_count < 3) st.spectral_class = 'O', ++o_count;
-  const auto r = Calibrate(s, 3);
+  const auto r = testing::CalibrateSeries(s, 3);
   SpectralClassOptions o;
   o.classes = "OBAFGKM";
   const SpectralClassAnalysis a = AnalyseSpectralClasses(s.frames, r, o);
@@ -92,7 +86,7 @@ TEST(AttitudeAccuracy, RotationTrackScatterMatchesPrediction) {
   spec.stars = 120;
   spec.t_start_c = spec.t_end_c = 20;
   const auto s = testing::MakeSeries(spec);
-  const auto r = Calibrate(s);
+  const auto r = testing::CalibrateSeries(s);
   const AccuracyAnalysis aa = AnalyseAttitudeAccuracy(s.frames, r, s.contexts);
   EXPECT_EQ(aa.mode, "rotation");
   EXPECT_EQ(aa.platform_sign, 1);
@@ -110,7 +104,7 @@ TEST(AttitudeAccuracy, StaticTrackScatterMatchesPrediction) {
   const auto s = testing::MakeSeries(spec);
   // A fixed camera sees the same field: distortion is poorly determined from one pointing, so
   // calibrate pinhole-only is not needed: the truth test is the track fit itself.
-  const auto r = Calibrate(s, 3);
+  const auto r = testing::CalibrateSeries(s, 3);
   const AccuracyAnalysis aa = AnalyseAttitudeAccuracy(s.frames, r, s.contexts);
   EXPECT_EQ(aa.mode, "static");
   ASSERT_TRUE(aa.ok) << aa.reason;
@@ -124,7 +118,7 @@ TEST(Design, GaugeFieldsRemovedAndMalformedGridRejected) {
   spec.frames = 8;
   spec.stars = 100;
   const auto s = testing::MakeSeries(spec);
-  const auto r = Calibrate(s, 3);
+  const auto r = testing::CalibrateSeries(s, 3);
   const std::string dir = std::string(STARCAL_BINARY_DIR) + "/test_analysis_design";
   MakeDirectories(dir);
   // Design = calibrated D + shift + scale (unobservable) + a 0.5 um bump at one point.
@@ -156,7 +150,7 @@ TEST(RunAnalyses, BadInputGivesReasonsNotCrashes) {
   spec.stars = 100;
   auto s = testing::MakeSeries(spec);
   s.frames[2].temperatures_c.clear();  // temperature keys missing on a frame
-  const auto r = Calibrate(s, 3);
+  const auto r = testing::CalibrateSeries(s, 3);
   const std::string dir = std::string(STARCAL_BINARY_DIR) + "/test_analysis_bad";
   MakeDirectories(dir);
   WriteFileAtomic(dir + "/grid.csv", "x_px,y_px,dx_um,dy_um\n1,2,3,oops\n");

@@ -128,12 +128,6 @@ double CornerRadialUm(const camera::CameraModel& a, const camera::CameraModel& b
   return radial;
 }
 
-calibrate::CalibrationResult Calibrate(const testing::Series& s) {
-  calibrate::JointOptions o;
-  o.distortion_degree = 5;
-  return calibrate::CalibrateJoint(s.frames, s.truth.sensor, 125.0, o);
-}
-
 // RMS over a pixel grid of the angle (times f, um) between the calibrated camera's directions
 // and the true directions of a star of a class with lateral colour `colour_um` (radial, at the
 // half diagonal, about the sensor centre: measured = centre + (1 + k)(true - centre)), after
@@ -174,7 +168,7 @@ ClassSeries MakeClassSeries(const std::map<char, double>& lateral_colour_um) {
   spec.lateral_colour_um = lateral_colour_um;
   ClassSeries c;
   c.series = testing::MakeSeries(spec);
-  c.result = Calibrate(c.series);
+  c.result = testing::CalibrateSeries(c.series);
   const SpectralClassAnalysis sa = AnalyseSpectralClasses(c.series.frames, c.result, SpectralClassOptions{});
   if (!sa.ok) throw Error("class analysis failed: " + sa.reason);
   c.colour = BuildColourModel(sa, c.result.camera.sensor, 1e-3);

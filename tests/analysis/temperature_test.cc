@@ -46,9 +46,7 @@ struct Calibrated {
 Calibrated MakeCalibrated(testing::SeriesSpec spec) {
   Calibrated c;
   c.s = testing::MakeSeries(spec);
-  calibrate::JointOptions o;
-  o.distortion_degree = 5;
-  c.r = calibrate::CalibrateJoint(c.s.frames, c.s.truth.sensor, 125.0, o);
+  c.r = testing::CalibrateSeries(c.s);
   return c;
 }
 

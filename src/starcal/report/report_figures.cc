@@ -184,7 +184,9 @@ void AddIntrinsicsBlocks(const ReportInputs& in, std::vector<ReportBlock>* out) 
         g[8].push_back(Rounded(num("step2_f_mm"), 10));
       }
     }
-    for (const auto& [key, g] : groups) {
+    for (const auto& group : groups) {
+      const std::string& key = group.first;  // a named reference: lambdas cannot capture bindings in C++17
+      const auto& g = group.second;
       auto trace = [&](const json& y, const json& err, const char* axis, const std::string& name, bool legend) {
         json t = {{"type", "scatter"}, {"mode", "markers"}, {"x", g[0]}, {"y", y}, {"text", g[1]},
                   {"yaxis", axis}, {"name", name}, {"legendgroup", name}, {"showlegend", legend},

@@ -213,7 +213,8 @@ void AddAnalysisBlocks(const ReportInputs& in, std::vector<ReportBlock>* out) {
       {"design", "differences from a theoretical (design) distortion grid"},
       {"fill", "field fill and frame selection"},
       {"repeatab", "series repeatability of x0, y0, f"}};
-  for (const auto& [key, what] : expected) {
+  for (const auto& [key_binding, what] : expected) {
+    const std::string& key = key_binding;  // lambdas cannot capture structured bindings in C++17
     const bool found = std::any_of(in.analysis.begin(), in.analysis.end(),
                                    [&](const AnalysisFile& a) { return a.name.find(key) != std::string::npos; });
     if (!found) out->push_back(NoteBlock(kAnalysis, "Not drawn: " + what + " (no analysis/*" + key + "* file in this folder)."));
