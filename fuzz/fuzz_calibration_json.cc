@@ -1,10 +1,11 @@
-// libFuzzer target for the camera keys of calibration.json (camera::CameraModelFromJson):
-// JSON text -> nlohmann::json -> CameraModel; a model that reads is written and read back.
+// libFuzzer target for calibration.json: JSON text -> nlohmann::json -> CameraModel (a model
+// that reads is written and read back) and -> the ground models (refraction, pixel phase).
 #include <cstdint>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "starcal/calibrate/ground_models.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/error.h"
 
@@ -15,6 +16,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const camera::CameraModel model = camera::CameraModelFromJson(json, "fuzz.json");
     camera::CameraModelFromJson(camera::ToJson(model), "roundtrip.json");
+  } catch (const Error&) {
+  }
+  try {
+    const calibrate::GroundModels models = calibrate::GroundModelsFromJson(json, "fuzz.json");
+    models.pixel_phase.MeasuredPx(models.pixel_phase.CorrectPx({12.3, 45.6}));
+    models.refraction.Apply({0.0, 0.6, 0.8});
   } catch (const Error&) {
   }
   return 0;

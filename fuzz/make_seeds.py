@@ -62,6 +62,11 @@ def calibration_json():
              {"axis": "dx", "term": "s^3", "i": 3, "j": 0, "coefficient_um": 0.1}]
     put("fuzz_calibration_json", "poly.json", json.dumps(dict(common, distortion={
         "type": "polynomial", "degree": 3, "normalisation": norm, "terms": terms})))
+    ground = {"refraction": {"zenith_ra_deg": 266.0, "zenith_dec_deg": 50.2, "zenith_sigma_deg": 0.4,
+                             "a_arcsec": 52.4, "a_sigma_arcsec": 5.7, "b_arcsec": -0.06, "b_sigma_arcsec": 0},
+              "pixel_phase": {"x_sin_px": [0.031, -0.004], "x_sigma_px": [0.002, 0.002],
+                              "y_sin_px": [0.027], "y_sigma_px": [0.002]}}
+    put("fuzz_calibration_json", "ground.json", json.dumps(dict(common, distortion={"type": "none"}, **ground)))
 
 
 def hip_main_line(hip, vmag, ra_deg, dec_deg, plx, pmra, pmde, bv, ncomp, mult, sptype):

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -180,6 +181,45 @@ TEST_F(Cli, SimulateCalibrateAndMapAgreeWithTruth) {
   std::getline(lines, line);
   const double x = std::stod(line.substr(line.rfind(',', line.rfind(',') - 1) + 1));
   EXPECT_NEAR(x, 0.0, 1e-6);
+}
+
+TEST_F(Cli, MapAppliesTheCalibrationsPixelPhaseBothWays) {
+  // A pinhole camera (principal point at the sensor centre) with a pixel-phase block.
+  const std::string camera = R"("model": {"name": "smetanin2017-generalized-distortion", "version": 1},
+      "image_size_px": [1024, 768], "pixel_pitch_um": 6.9, "focal_length_mm": 35.0,
+      "principal_point_offset_mm": [0, 0], "distortion": {"type": "none"})";
+  const std::string cal = Write("cal.json", "{" + camera + R"(, "pixel_phase": {"x_sin_px": [0.05], "y_sin_px": [-0.03]}})");
+  const std::string px = Write("px.csv", "x_px,y_px\n10.25,20.8\n");
+  auto o = RunStarcal("map --calibration " + cal + " --pixels " + px + " --pixel-phase --out " + (dir_ / "d.csv").string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  std::ifstream in(dir_ / "d.csv");
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  std::vector<double> v;
+  std::istringstream cells(row);
+  for (std::string c; std::getline(cells, c, ',');) v.push_back(std::stod(c));
+  ASSERT_EQ(v.size(), 5u) << row;
+  // x + 0.05 sin(2 pi 0.25), y - 0.03 sin(2 pi (-0.2)), then the pinhole: X/Z = (x - 511.5) pitch / f.
+  const double x = 10.25 + 0.05, y = 20.8 - 0.03 * std::sin(2 * M_PI * -0.2);
+  EXPECT_NEAR(v[2] / v[4], (x - 511.5) * 6.9e-3 / 35.0, 1e-12);
+  EXPECT_NEAR(v[3] / v[4], (y - 383.5) * 6.9e-3 / 35.0, 1e-12);
+  // Back: the directions give the measured centroids again.
+  o = RunStarcal("map --calibration " + cal + " --directions " + (dir_ / "d.csv").string() + " --pixel-phase");
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const std::string back = o.out.substr(o.out.find('\n') + 1);
+  std::vector<double> w;
+  std::istringstream back_cells(back);
+  for (std::string c; std::getline(back_cells, c, ',');) w.push_back(std::stod(c));
+  ASSERT_EQ(w.size(), 5u) << o.out;
+  EXPECT_NEAR(w[3], 10.25, 1e-9);
+  EXPECT_NEAR(w[4], 20.8, 1e-9);
+  // A calibration without the block: a clean error naming it.
+  const std::string plain = Write("plain.json", "{" + camera + "}");
+  o = RunStarcal("map --calibration " + plain + " --pixels " + px + " --pixel-phase");
+  EXPECT_NE(o.exit_code, 0);
+  EXPECT_NE(o.err.find("plain.json"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("pixel_phase"), std::string::npos) << o.err;
 }
 
 }  // namespace

@@ -13,10 +13,13 @@
 #include <random>
 
 #include "starcal/calibrate/accuracy.h"
+#include "starcal/calibrate/calibration_io.h"
+#include "starcal/calibrate/ground_models.h"
 #include "starcal/calibrate/joint_calibration.h"
 #include "starcal/calibrate/refraction_model.h"
 #include "starcal/calibrate/refraction_search.h"
 #include "starcal/camera/camera_model.h"
+#include "starcal/core/error.h"
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
 #include "starcal/pipeline/holdout.h"
@@ -225,6 +228,94 @@ TEST(PixelPhase, RecoversTheSCurveAndRemovesItsResiduals) {
   const Eigen::Vector2d corrected = p.CorrectPx(truth_px);
   EXPECT_NEAR(corrected.x(), 100.3 + amplitude_px * std::sin(2 * kPi * 0.3), 1e-12);
   EXPECT_NEAR(corrected.y(), 200.8 + amplitude_px * std::sin(2 * kPi * -0.2), 1e-12);
+}
+
+TEST(GroundModels, ReadBackFromCalibrationJsonTheyFitAFrameOfTheSameNight) {
+  // Calibrate with both ground models, write calibration.json, read the models back.
+  const double amplitude_px = 0.07, sigma_px = 0.02;
+  const GroundSeries s = MakeGroundSeries(5, 100, amplitude_px, sigma_px);
+  const CalibrationResult cal = CalibrateJoint(s.frames, s.truth.sensor, 35.0, Options(true, 1));
+  ASSERT_TRUE(cal.refraction.estimated && cal.pixel_phase.estimated);
+  const nlohmann::json written = nlohmann::json::parse(CalibrationJson(cal, s.frames, nlohmann::json::object()).dump());
+  const GroundModels read = GroundModelsFromJson(written, "calibration.json");
+  ASSERT_TRUE(read.refraction.estimated && read.pixel_phase.estimated);
+  EXPECT_LT((read.refraction.zenith_icrs - cal.refraction.zenith_icrs).norm(), 1e-13);
+  EXPECT_NEAR(read.refraction.a_rad, cal.refraction.a_rad, 1e-15);
+  EXPECT_NEAR(read.refraction.sigma_a_rad, cal.refraction.sigma_a_rad, 1e-15);
+  EXPECT_EQ(read.pixel_phase.x_sin_px, cal.pixel_phase.x_sin_px);
+  EXPECT_EQ(read.pixel_phase.y_sin_px, cal.pixel_phase.y_sin_px);
+  EXPECT_EQ(read.pixel_phase.y_sigma_px, cal.pixel_phase.y_sigma_px);
+  // No blocks, no models.
+  nlohmann::json bare = written;
+  bare.erase("refraction");
+  bare.erase("pixel_phase");
+  const GroundModels none = GroundModelsFromJson(bare, "bare.json");
+  EXPECT_FALSE(none.refraction.estimated || none.pixel_phase.estimated);
+
+  // Another frame of the same night and camera (its own star noise), fitted with the camera
+  // fixed, as `starcal attitude` does: at the noise with the models applied, far above without.
+  const GroundSeries night = MakeGroundSeries(23, 100, amplitude_px, sigma_px);
+  CalibrationFrame corrected = night.frames[2];
+  ApplyGroundModels(read, &corrected);
+  const CalibrationResult with = pipeline::SolveAttitudesWithFixedCamera({corrected}, cal.camera);
+  const CalibrationResult without = pipeline::SolveAttitudesWithFixedCamera({night.frames[2]}, cal.camera);
+  const double pitch = s.truth.sensor.pixel_pitch_um;
+  const double with_px = with.fit.residual_rms_um / pitch, without_px = without.fit.residual_rms_um / pitch;
+  std::printf("new frame, camera fixed: residual RMS %.4f px with the ground models, %.4f px without (noise %.3f)\n",
+              with_px, without_px, sigma_px);
+  EXPECT_LT(with_px, 1.25 * sigma_px);
+  EXPECT_GT(without_px, 2.0 * with_px);
+  // Attitudes are those of the calibration's gauge (its principal point and tilt trade against
+  // a rotation G of the camera: cam_from_icrs = G * true); the new frame must share that G.
+  auto gauge_rotation = [](const Eigen::Quaterniond& estimated, const Eigen::Quaterniond& truth) {
+    return estimated * truth.inverse();
+  };
+  const Eigen::Quaterniond g_calibration = gauge_rotation(cal.frames[2].cam_from_icrs, s.true_attitudes[2]);
+  const Eigen::Quaterniond g_with = gauge_rotation(with.frames[0].cam_from_icrs, night.true_attitudes[2]);
+  const Eigen::Quaterniond g_without = gauge_rotation(without.frames[0].cam_from_icrs, night.true_attitudes[2]);
+  const double with_arcsec = g_with.angularDistance(g_calibration) * kRadToArcsec;
+  const double without_arcsec = g_without.angularDistance(g_calibration) * kRadToArcsec;
+  std::printf("attitude against the calibration's gauge: %.3f\" with, %.3f\" without (1 px = %.1f\")\n",
+              with_arcsec, without_arcsec, pitch * 1e-3 / 35.3 * kRadToArcsec);
+  // Within 4 sigma of the two attitudes' predicted errors (roll dominates: ~1.4" each).
+  const double sigma_arcsec = std::hypot(with.frames[0].attitude_sigma_rad.norm(),
+                                         cal.frames[2].attitude_sigma_rad.norm()) * kRadToArcsec;
+  EXPECT_LT(with_arcsec, 4.0 * sigma_arcsec) << "sigma " << sigma_arcsec;
+  EXPECT_GT(without_arcsec, 10.0 * with_arcsec);
+}
+
+TEST(GroundModels, MalformedBlocksAreOneLineErrorsNamingTheKey) {
+  auto error_of = [](const std::string& text) {
+    try {
+      GroundModelsFromJson(nlohmann::json::parse(text), "cal.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of(R"({"refraction": {"zenith_ra_deg": 10, "zenith_dec_deg": 95, "a_arcsec": 50}})")
+                .find("refraction.zenith_dec_deg"), std::string::npos);
+  EXPECT_NE(error_of(R"({"refraction": {"zenith_ra_deg": 10, "zenith_dec_deg": 45}})").find("refraction.a_arcsec' is missing"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"pixel_phase": {"x_sin_px": "0.1", "y_sin_px": []}})").find("pixel_phase.x_sin_px"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"pixel_phase": {"x_sin_px": [1,2,3,4,5,6,7,8,9,10,11,12,13,14,15,16,17], "y_sin_px": []}})")
+                .find("more than 16"), std::string::npos);
+  EXPECT_NE(error_of(R"([1, 2])").find("cal.json"), std::string::npos);
+}
+
+TEST(PixelPhase, MeasuredPxInvertsTheCorrection) {
+  PixelPhaseCorrection p;
+  p.estimated = true;
+  p.x_sin_px = {0.07, -0.01};
+  p.y_sin_px = {0.03};
+  for (double x : {0.0, 10.25, 511.49, 511.51, 1023.0})
+    for (double y : {-0.4, 3.7, 767.5}) {
+      const Eigen::Vector2d truth(x, y);
+      const Eigen::Vector2d measured = p.MeasuredPx(truth);
+      EXPECT_LT((p.CorrectPx(measured) - truth).norm(), 1e-11) << x << " " << y;
+    }
+  EXPECT_EQ(PixelPhaseCorrection().MeasuredPx({1.3, 2.2}), Eigen::Vector2d(1.3, 2.2));
 }
 
 TEST(RefractionEstimate, OptionsAreChecked) {

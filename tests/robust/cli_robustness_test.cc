@@ -118,7 +118,8 @@ TEST(AtomicOutputs, FullDiskGivesAClearErrorAndNoPartialFile) {
   for (const auto& f : files) {
     if (f.size() > 5 && f.substr(f.size() - 5) == ".json") {
       try {
-        (void)nlohmann::json::parse(Slurp(out + "/" + f));
+        const nlohmann::json parsed = nlohmann::json::parse(Slurp(out + "/" + f));
+        EXPECT_TRUE(parsed.is_object() || parsed.is_array()) << f;
       } catch (const std::exception&) {
         incomplete.push_back(f);
       }

@@ -73,7 +73,9 @@ TEST(Resume, FrameReportRoundTripIsExactIncludingNaN) {
     EXPECT_EQ(y.catalog_id, x.catalog_id);
     EXPECT_EQ(y.v_mag, x.v_mag);
     EXPECT_EQ(std::isnan(y.b_v), std::isnan(x.b_v));
-    if (!std::isnan(x.b_v)) EXPECT_EQ(y.b_v, x.b_v);
+    if (!std::isnan(x.b_v)) {
+      EXPECT_EQ(y.b_v, x.b_v);
+    }
     EXPECT_EQ(y.spectral_class, x.spectral_class);
   }
   EXPECT_THROW(FrameReportFromJson(nlohmann::json::object(), "bad.json"), InputError);

@@ -10,11 +10,13 @@
 #include "identify_args.h"
 #include "starcal/analysis/field_fill.h"
 #include "starcal/calibrate/accuracy.h"
+#include "starcal/calibrate/ground_models.h"
 #include "starcal/calibrate/joint_calibration.h"
 #include "starcal/calibrate/stepwise_calibration.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
 #include "starcal/pipeline/holdout.h"
 #include "starcal/pipeline/identify_frames.h"
@@ -33,6 +35,7 @@ struct CalibrateArgs {
   bool per_series = true;
   bool holdout = false;
   std::string refraction = "none";  // none | estimate (ground frames without a site)
+  std::vector<double> refraction_zenith_deg;  // RA, Dec (deg) where the zenith search starts; empty = blind
   double sigma_floor_px = 0.0;      // joint fit: per-star sigma floor (px)
   int pixel_phase = 0;              // joint fit: pixel-phase harmonics per axis (0 = off)
   bool no_analyses = false;  // run: skip the series analyses
@@ -60,6 +63,10 @@ void AddCalibrateArgs(CLI::App* sub, CalibrateArgs* a) {
                   "estimate: fit one zenith and refraction constant shared by all frames (ground frames "
                   "whose manifest has no site; joint method)")
       ->check(CLI::IsMember({"none", "estimate"}))->capture_default_str();
+  sub->add_option("--refraction-zenith-deg", a->refraction_zenith_deg,
+                  "RA Dec (deg, ICRS) of the zenith at the frames' site and epoch, where the estimate starts "
+                  "(default: found blind, searching the whole sky)")
+      ->expected(2);
   sub->add_option("--sigma-floor-px", a->sigma_floor_px,
                   "Joint fit: added in quadrature to each star's centroid sigma (px)")
       ->check(CLI::Range(0.0, 10.0))->capture_default_str();
@@ -78,6 +85,7 @@ nlohmann::json CalibrateArgsJson(const CalibrateArgs& a) {
   j["outlier_sigma"] = a.outlier_sigma;
   j["stepwise_iterations"] = a.stepwise_iterations;
   j["refraction"] = a.refraction;
+  if (!a.refraction_zenith_deg.empty()) j["refraction_zenith_deg"] = a.refraction_zenith_deg;
   j["sigma_floor_px"] = a.sigma_floor_px;
   j["pixel_phase"] = a.pixel_phase;
   return j;
@@ -132,6 +140,13 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
       o.pixel_phase_harmonics = a.pixel_phase;
       if (o.refraction.estimate && m.site)
         throw OptionsError("--refraction estimate: the manifest gives a site, whose refraction is already applied");
+      if (!a.refraction_zenith_deg.empty()) {
+        if (!o.refraction.estimate) throw OptionsError("--refraction-zenith-deg needs --refraction estimate");
+        const double ra = a.refraction_zenith_deg[0] * kDegToRad, dec = a.refraction_zenith_deg[1] * kDegToRad;
+        if (!std::isfinite(ra) || !(std::abs(dec) <= kPi / 2))
+          throw OptionsError("--refraction-zenith-deg: Dec must lie in [-90, 90] deg");
+        o.refraction.zenith_start_icrs = UnitVectorFromRaDec(ra, dec);
+      }
       // One Ceres thread: its multi-threaded cost/gradient/Schur sums depend on the thread
       // schedule, which changed the last digits of calibration.json between --threads 1 and 2.
       o.num_threads = 1;
@@ -310,13 +325,25 @@ Command AddRun(CLI::App& app) {
 Command AddAttitude(CLI::App& app) {
   auto* sub = app.add_subcommand("attitude", "Attitudes and residuals of every frame with a fixed calibration");
   struct Args {
-    std::string manifest, out, calibration;
+    std::string manifest, out, calibration, ground_models = "calibration";
+    // The attitude fit of the hold-out's held-out frame, same defaults (pipeline/holdout.h).
+    double outlier_sigma = pipeline::HoldoutOptions{}.outlier_sigma;
+    double sigma_floor_px = pipeline::HoldoutOptions{}.sigma_floor_px;
     IdentifyArgs id;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("manifest", a->manifest, "Series manifest (JSON)")->required();
   sub->add_option("--calibration", a->calibration, "calibration.json")->required()->check(CLI::ExistingFile);
   sub->add_option("--out", a->out, "Output folder")->required();
+  sub->add_option("--ground-models", a->ground_models,
+                  "calibration: apply the calibration's estimated refraction and pixel-phase correction "
+                  "(when it has them; frames of the same night and camera); none: apply neither")
+      ->check(CLI::IsMember({"calibration", "none"}));
+  sub->add_option("--outlier-sigma", a->outlier_sigma,
+                  "Reject stars beyond this many robust sigmas of a frame's residuals (0 = keep all)")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  sub->add_option("--sigma-floor-px", a->sigma_floor_px, "Per-star sigma floor (px) of the attitude fits")
+      ->check(CLI::Range(0.0, 10.0))->capture_default_str();
   AddIdentifyArgs(sub, &a->id);
   Runner run = [a]() {
     const series::Manifest m = series::ReadManifest(a->manifest);
@@ -329,6 +356,11 @@ Command AddAttitude(CLI::App& app) {
     const camera::CameraModel cam = camera::CameraModelFromJson(cj, a->calibration);
     if (cam.sensor.width_px != m.camera.width_px || cam.sensor.height_px != m.camera.height_px)
       throw InputError(a->calibration, "image size differs from the manifest's camera");
+    calibrate::GroundModels ground;
+    if (a->ground_models == "calibration") ground = calibrate::GroundModelsFromJson(cj, a->calibration);
+    if (ground.refraction.estimated && m.site)
+      throw InputError(a->calibration, "has a refraction estimated from the stars, but " + m.path +
+                                           " gives a site whose refraction is applied already (--ground-models none)");
     const catalog::Catalog cat = LoadCatalogFor(m, a->id.quiet);
     pipeline::IdentifyOptions io = MakeIdentifyOptions(a->id);
     io.camera = cam;
@@ -336,15 +368,25 @@ Command AddAttitude(CLI::App& app) {
     ProgressPrinter progress("attitude", a->id.quiet);
     auto reports = pipeline::IdentifyFrames(m, cat, io, std::ref(progress));
     std::vector<int> frame_of_report;
-    const auto frames = pipeline::CalibrationFrames(reports, &frame_of_report);
-    const calibrate::CalibrationResult result = pipeline::SolveAttitudesWithFixedCamera(frames, cam);
+    auto frames = pipeline::CalibrationFrames(reports, &frame_of_report);
+    for (auto& frame : frames) calibrate::ApplyGroundModels(ground, &frame);
+    if (ground.refraction.estimated)
+      std::printf("applied the calibration's refraction: A = %.2f\" toward the zenith RA %.4f, Dec %.4f deg\n",
+                  ground.refraction.a_rad * kRadToArcsec, ground.refraction.ZenithRaDeg(),
+                  ground.refraction.ZenithDecDeg());
+    if (ground.pixel_phase.estimated)
+      std::printf("applied the calibration's pixel-phase correction (%zu + %zu harmonics)\n",
+                  ground.pixel_phase.x_sin_px.size(), ground.pixel_phase.y_sin_px.size());
+    const calibrate::CalibrationResult result =
+        pipeline::SolveAttitudesWithFixedCamera(frames, cam, a->outlier_sigma, a->sigma_floor_px);
     const int n = result.fit.observations;
     for (size_t i = 0; i < reports.size(); ++i)
       if (frame_of_report[i] >= 0) reports[i].solution = result.frames[frame_of_report[i]];
     MakeDirectories(a->out);
     WriteFrameTables(a->out, reports, &result, frame_of_report);
-    std::printf("%s; residual RMS %.4f um per axis over %d stars\n", IdentificationSummary(reports).c_str(),
-                result.fit.residual_rms_um, n);
+    std::printf("%s; residual RMS %.4f um (%.4f px) per axis over %d stars, %d rejected\n",
+                IdentificationSummary(reports).c_str(), result.fit.residual_rms_um,
+                result.fit.residual_rms_um / cam.sensor.pixel_pitch_um, n, result.fit.rejected);
     return 0;
   };
   return {sub, run};

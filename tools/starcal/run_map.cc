@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "starcal/analysis/colour_model.h"
 #include "starcal/analysis/temperature.h"
+#include "starcal/calibrate/ground_models.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/csv.h"
@@ -18,6 +19,7 @@ Command AddMap(CLI::App& app) {
     std::string calibration, pixels, directions, out;
     double temperature_c = NAN;
     std::string spectral_class;
+    bool pixel_phase = false;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("--calibration", a->calibration, "calibration.json")->required()->check(CLI::ExistingFile);
@@ -31,6 +33,9 @@ Command AddMap(CLI::App& app) {
                   "Spectral class (B, A, F, G, K, M) of the stars: applies the calibration's colour_model "
                   "(unchanged when its type is none)")
       ->check(CLI::IsMember({"O", "B", "A", "F", "G", "K", "M"}));
+  sub->add_flag("--pixel-phase", a->pixel_phase,
+                "The pixels are centroids measured like the calibration's own (same detector and centroider): "
+                "correct them by its pixel_phase block; with --directions, give the centroids such a chain measures");
   sub->add_option("--out", a->out, "Output CSV (default: standard output)");
   Runner run = [a]() {
     if (a->pixels.empty() && a->directions.empty()) throw OptionsError("map: give --pixels or --directions");
@@ -49,6 +54,12 @@ Command AddMap(CLI::App& app) {
         throw InputError(a->calibration, "no colour_model block (written by starcal analyse) for --spectral-class");
       cam = analysis::CameraForClass(cam, cj["colour_model"], a->spectral_class[0], a->calibration);
     }
+    calibrate::PixelPhaseCorrection phase;  // not estimated: pixels unchanged
+    if (a->pixel_phase) {
+      phase = calibrate::GroundModelsFromJson(cj, a->calibration).pixel_phase;
+      if (!phase.estimated)
+        throw InputError(a->calibration, "no pixel_phase block (calibrate --pixel-phase K writes one) for --pixel-phase");
+    }
     std::string text;
     if (!a->pixels.empty()) {
       const CsvTable t = CsvTable::Read(a->pixels);
@@ -56,7 +67,7 @@ Command AddMap(CLI::App& app) {
       CsvWriter w({"x_px", "y_px", "X", "Y", "Z"});
       for (size_t r = 0; r < t.num_rows(); ++r) {
         const Eigen::Vector2d p(t.Number(r, cx), t.Number(r, cy));
-        const Eigen::Vector3d d = cam.DirectionFromPixel(p);
+        const Eigen::Vector3d d = cam.DirectionFromPixel(phase.CorrectPx(p));
         w.Add(p.x()).Add(p.y()).Add(d.x()).Add(d.y()).Add(d.z());
         w.EndRow();
       }
@@ -69,8 +80,12 @@ Command AddMap(CLI::App& app) {
         const Eigen::Vector3d d(t.Number(r, cx), t.Number(r, cy), t.Number(r, cz));
         const auto p = cam.PixelFromDirection(d);
         w.Add(d.x()).Add(d.y()).Add(d.z());
-        if (p) w.Add(p->x()).Add(p->y());
-        else w.Add(std::string("nan")).Add(std::string("nan"));
+        if (p) {
+          const Eigen::Vector2d measured = phase.MeasuredPx(*p);
+          w.Add(measured.x()).Add(measured.y());
+        } else {
+          w.Add(std::string("nan")).Add(std::string("nan"));
+        }
         w.EndRow();
       }
       text = w.text();

@@ -198,7 +198,7 @@ Command AddSimulate(CLI::App& app) {
     const catalog::Catalog cat = catalog::Catalog::Load(co);
     std::fprintf(stderr, "catalogue: %s\n", cat.description().c_str());
     const auto frames = sim::SimulateSeries(o, cat, co, a->out);
-    WriteFileAtomic(a->out + "/design_distortion.csv", DesignGridCsv(sim::ReadTruth(a->out + "/truth.json").camera));
+    WriteFileAtomic(a->out + "/design_distortion.csv", DesignGridCsv(sim::TrueCamera(o)));  // the lens at the reference temperature
     size_t stars = 0;
     for (const auto& f : frames) stars += f.stars.size();
     std::printf("simulated %zu frames, %.1f stars per frame -> %s/manifest.json, truth.json, design_distortion.csv\n",

@@ -23,4 +23,16 @@ Eigen::Vector2d PixelPhaseCorrection::CorrectPx(const Eigen::Vector2d& measured_
   return out;
 }
 
+Eigen::Vector2d PixelPhaseCorrection::MeasuredPx(const Eigen::Vector2d& true_px) const {
+  if (!estimated) return true_px;
+  Eigen::Vector2d measured = true_px;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    const Eigen::Vector2d next = true_px - (CorrectPx(measured) - measured);
+    const bool done = (next - measured).cwiseAbs().maxCoeff() < 1e-12;
+    measured = next;
+    if (done) break;
+  }
+  return measured;
+}
+
 }  // namespace starcal::calibrate

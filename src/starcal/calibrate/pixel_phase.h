@@ -23,6 +23,9 @@ struct PixelPhaseCorrection {
 
   // The corrected centroid (px) of a measured one; the measured one when not estimated.
   Eigen::Vector2d CorrectPx(const Eigen::Vector2d& measured_px) const;
+  // The inverse: the centroid (px) such a chain measures for a star at true_px (fixed-point
+  // iteration; converges while 2 pi sum_k k |a_k| < 1, i.e. for any realistic bias).
+  Eigen::Vector2d MeasuredPx(const Eigen::Vector2d& true_px) const;
   // Basis values sin(2 pi k phi), k = 1..harmonics, of one coordinate (px) into out[0..K).
   static void Basis(double coordinate_px, int harmonics, double* out);
 };

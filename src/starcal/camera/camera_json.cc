@@ -6,6 +6,7 @@
 
 #include "starcal/camera/gauge.h"
 #include "starcal/core/error.h"
+#include "starcal/core/json_reader.h"
 
 namespace starcal::camera {
 namespace {
@@ -77,52 +78,7 @@ json BrownConradyJson(const CameraModel& model) {
           {"parameters", std::move(params)}};
 }
 
-// Reader helpers: every failure names the key path.
-class Reader {
- public:
-  explicit Reader(const std::string& source) : source_(source) {}
-
-  [[noreturn]] void Fail(const std::string& path, const std::string& problem) const {
-    throw InputError(source_, "'" + path + "' " + problem);
-  }
-  const json& Get(const json& object, const std::string& key, const std::string& path) const {
-    if (!object.is_object()) Fail(path, "is not a JSON object");
-    const auto it = object.find(key);
-    if (it == object.end()) Fail(Join(path, key), "is missing");
-    return *it;
-  }
-  double Number(const json& object, const std::string& key, const std::string& path) const {
-    const json& value = Get(object, key, path);
-    if (!value.is_number()) Fail(Join(path, key), "must be a number");
-    return value.get<double>();
-  }
-  int Integer(const json& object, const std::string& key, const std::string& path) const {
-    const json& value = Get(object, key, path);
-    if (!value.is_number_integer()) Fail(Join(path, key), "must be an integer");
-    return value.get<int>();
-  }
-  std::string String(const json& object, const std::string& key,
-                     const std::string& path) const {
-    const json& value = Get(object, key, path);
-    if (!value.is_string()) Fail(Join(path, key), "must be a string");
-    return value.get<std::string>();
-  }
-  Eigen::Vector2d NumberPair(const json& object, const std::string& key,
-                             const std::string& path) const {
-    const json& value = Get(object, key, path);
-    if (!value.is_array() || value.size() != 2 || !value[0].is_number() ||
-        !value[1].is_number()) {
-      Fail(Join(path, key), "must be an array of two numbers");
-    }
-    return Eigen::Vector2d(value[0].get<double>(), value[1].get<double>());
-  }
-  static std::string Join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-
- private:
-  std::string source_;
-};
+using Reader = JsonReader;  // core/json_reader.h
 
 void ReadPolynomial(const Reader& reader, const json& distortion, CameraModel* model) {
   const int degree = reader.Integer(distortion, "degree", "distortion");

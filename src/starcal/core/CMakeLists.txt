@@ -1,3 +1,3 @@
 starcal_module(core
   SOURCES rotation.cc csv.cc atomic_file.cc
-  DEPS Eigen3::Eigen fmt::fmt)
+  DEPS Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)

@@ -66,15 +66,6 @@ bool KeysWithinTolerance(const PatternShape& shape, const std::array<double, kPa
 
 }  // namespace
 
-const char* ParityName(Parity parity) {
-  switch (parity) {
-    case Parity::kNormal: return "normal";
-    case Parity::kFlipped: return "flipped";
-    case Parity::kAuto: return "auto";
-  }
-  return "?";
-}
-
 const char* LisStatusName(LisStatus status) {
   switch (status) {
     case LisStatus::kIdentified: return "identified";

@@ -9,15 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "starcal/core/parity.h"
 #include "starcal/detect/detection.h"
 #include "starcal/identify/pattern_database.h"
 
 namespace starcal::identify {
 
-// Image parity. kNormal: camera X = +(x - cx) * pitch; kFlipped: the column axis is mirrored,
-// camera X = -(x - cx) * pitch (Y unchanged); kAuto: try both.
-enum class Parity { kNormal, kFlipped, kAuto };
-const char* ParityName(Parity parity);  // "normal", "flipped", "auto"
+using ::starcal::Parity;  // core/parity.h
+using ::starcal::ParityName;
 
 // What identification knows about the camera (no distortion model needed).
 struct LisCamera {

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "starcal/calibrate/frame_fit.h"
+#include "starcal/calibrate/ground_models.h"
 #include "starcal/calibrate/robust_stats.h"
 #include "starcal/core/csv.h"
 #include "starcal/core/error.h"
@@ -208,14 +209,11 @@ HoldoutSummary RunHoldout(const std::vector<calibrate::CalibrationFrame>& frames
     fold.x0_px = cal.camera.principal_point_px().x();
     fold.y0_px = cal.camera.principal_point_px().y();
     fold.training_rms_px = cal.fit.residual_rms_um * 1e-3 / pitch_mm;
-    // The fold's refraction estimate (same site and epoch) applies to the held-out frame too.
+    // The fold's refraction estimate (same site and epoch) and centroid pixel-phase correction
+    // (same detector and centroider) apply to the held-out frame too.
     calibrate::CalibrationFrame heldout = frames[k];
     fold.refraction = cal.refraction;
-    // Likewise the centroid pixel-phase correction (same detector and centroider).
-    for (auto& o : heldout.stars) {
-      o.direction_icrs = cal.refraction.Apply(o.direction_icrs);
-      o.measured_px = cal.pixel_phase.CorrectPx(o.measured_px);
-    }
+    calibrate::ApplyGroundModels({cal.refraction, cal.pixel_phase}, &heldout);
     const calibrate::CalibrationResult test =
         SolveAttitudesWithFixedCamera({heldout}, cal.camera, options.outlier_sigma, options.sigma_floor_px);
     const auto& sol = test.frames.front();

@@ -71,15 +71,6 @@ identify::PatternDatabase LoadPatternDatabaseFor(const std::string& path, const 
   return db;
 }
 
-identify::Parity LisParity(series::Parity p) {
-  switch (p) {
-    case series::Parity::kNormal: return identify::Parity::kNormal;
-    case series::Parity::kFlipped: return identify::Parity::kFlipped;
-    case series::Parity::kAuto: return identify::Parity::kAuto;
-  }
-  return identify::Parity::kAuto;
-}
-
 calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::FrameSpec& f,
                                    const catalog::Catalog& cat, const camera::CameraModel& cam_in,
                                    const identify::PatternDatabase* database,
@@ -128,7 +119,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     lc.height_px = m.camera.height_px;
     lc.pixel_pitch_um = m.camera.pixel_pitch_um;
     lc.focal_length_mm = m.camera.focal_length_mm;
-    lc.parity = LisParity(m.camera.parity);
+    lc.parity = m.camera.parity;
     const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, *database);
     if (!lis.identified()) {
       r.status = "unidentified";

@@ -101,15 +101,6 @@ Parity ParseParity(const Node& n, const std::string& key) {
 
 }  // namespace
 
-const char* ParityName(Parity parity) {
-  switch (parity) {
-    case Parity::kNormal: return "normal";
-    case Parity::kFlipped: return "flipped";
-    case Parity::kAuto: return "auto";
-  }
-  return "auto";
-}
-
 Manifest ParseManifest(const std::string& text, const std::string& source,
                        const std::string& folder) {
   json root;

@@ -10,12 +10,13 @@
 #include <nlohmann/json.hpp>
 
 #include "starcal/astrometry/apparent_places.h"
+#include "starcal/core/parity.h"
 #include "starcal/core/rotation.h"
 
 namespace starcal::series {
 
-// Image readout parity: "normal", "flipped" (mirrored rows/columns) or "auto".
-enum class Parity { kNormal, kFlipped, kAuto };
+using ::starcal::Parity;  // image readout parity, core/parity.h
+using ::starcal::ParityName;
 
 // Nominal camera of the manifest.
 struct CameraSpec {
@@ -68,7 +69,5 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
                        const std::string& folder);
 // The manifest as JSON (paths made relative to `folder` when they lie below it).
 nlohmann::json ManifestToJson(const Manifest& manifest, const std::string& folder);
-
-const char* ParityName(Parity parity);
 
 }  // namespace starcal::series
