@@ -38,8 +38,7 @@ struct GroundSeries {
 };
 
 Eigen::Vector3d UnitRaDec(double ra_deg, double dec_deg) {
-  const double ra = ra_deg * kDegToRad, dec = dec_deg * kDegToRad;
-  return {std::cos(dec) * std::cos(ra), std::cos(dec) * std::sin(ra), std::sin(dec)};
+  return UnitVectorFromRaDec(ra_deg * kDegToRad, dec_deg * kDegToRad);
 }
 
 // The catalogue (vacuum) direction of a star observed at d_observed: turned away from the

@@ -16,6 +16,7 @@
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/json_reader.h"
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
 #include "starcal/pipeline/holdout.h"
@@ -347,12 +348,7 @@ Command AddAttitude(CLI::App& app) {
   AddIdentifyArgs(sub, &a->id);
   Runner run = [a]() {
     const series::Manifest m = series::ReadManifest(a->manifest);
-    nlohmann::json cj;
-    try {
-      cj = nlohmann::json::parse(ReadFile(a->calibration));
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(a->calibration, std::string("not valid JSON: ") + e.what());
-    }
+    const nlohmann::json cj = ReadJsonFile(a->calibration);
     const camera::CameraModel cam = camera::CameraModelFromJson(cj, a->calibration);
     if (cam.sensor.width_px != m.camera.width_px || cam.sensor.height_px != m.camera.height_px)
       throw InputError(a->calibration, "image size differs from the manifest's camera");

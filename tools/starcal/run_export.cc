@@ -9,6 +9,7 @@
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/csv.h"
 #include "starcal/core/error.h"
+#include "starcal/core/json_reader.h"
 #include "starcal/export/c_header_export.h"
 #include "starcal/export/fits_sip_export.h"
 #include "starcal/export/opencv_export.h"
@@ -82,12 +83,7 @@ Command AddExport(CLI::App& app) {
       ->check(CLI::Range(2, 1000))
       ->capture_default_str();
   Runner run = [a]() {
-    nlohmann::json cj;
-    try {
-      cj = nlohmann::json::parse(ReadFile(a->calibration));
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(a->calibration, std::string("not valid JSON: ") + e.what());
-    }
+    const nlohmann::json cj = ReadJsonFile(a->calibration);
     if (!cj.is_object()) throw InputError(a->calibration, "not a JSON object");
     const camera::CameraModel cam = camera::CameraModelFromJson(cj, a->calibration);
     if (a->format != "fits-sip" && (!a->frames_csv.empty() || !a->frame_id.empty()))

@@ -10,6 +10,7 @@
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/csv.h"
 #include "starcal/core/error.h"
+#include "starcal/core/json_reader.h"
 
 namespace starcal::cli {
 
@@ -39,12 +40,7 @@ Command AddMap(CLI::App& app) {
   sub->add_option("--out", a->out, "Output CSV (default: standard output)");
   Runner run = [a]() {
     if (a->pixels.empty() && a->directions.empty()) throw OptionsError("map: give --pixels or --directions");
-    nlohmann::json cj;
-    try {
-      cj = nlohmann::json::parse(ReadFile(a->calibration));
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError(a->calibration, std::string("not valid JSON: ") + e.what());
-    }
+    const nlohmann::json cj = ReadJsonFile(a->calibration);
     camera::CameraModel cam = camera::CameraModelFromJson(cj, a->calibration);
     if (!std::isnan(a->temperature_c))  // f, x0, y0 from the temperature model (analysis/temperature.h)
       cam = analysis::CameraAtTemperature(cam, cj.value("temperature_model", nlohmann::json::object()),
@@ -52,7 +48,7 @@ Command AddMap(CLI::App& app) {
     if (!a->spectral_class.empty()) {  // per-class distortion correction (analysis/colour_model.h)
       if (!cj.contains("colour_model"))
         throw InputError(a->calibration, "no colour_model block (written by starcal analyse) for --spectral-class");
-      cam = analysis::CameraForClass(cam, cj["colour_model"], a->spectral_class[0], a->calibration);
+      cam = analysis::CameraForClass(cam, cj.at("colour_model"), a->spectral_class[0], a->calibration);
     }
     calibrate::PixelPhaseCorrection phase;  // not estimated: pixels unchanged
     if (a->pixel_phase) {

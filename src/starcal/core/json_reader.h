@@ -7,9 +7,20 @@
 
 #include <nlohmann/json.hpp>
 
+#include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
 
 namespace starcal {
+
+// The JSON document in the file at `path`; InputError(path, "not valid JSON: ...") when it does
+// not parse (and ReadFile's error when it cannot be read).
+inline nlohmann::json ReadJsonFile(const std::string& path) {
+  try {
+    return nlohmann::json::parse(ReadFile(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path, std::string("not valid JSON: ") + e.what());
+  }
+}
 
 // Every failure throws InputError(source, "'<key path>' <problem>").
 class JsonReader {

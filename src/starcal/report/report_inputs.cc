@@ -8,20 +8,13 @@
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/json_reader.h"
 
 namespace starcal::report {
 
 namespace {
 
 namespace fs = std::filesystem;
-
-nlohmann::json ReadJsonFile(const std::string& path) {
-  try {
-    return nlohmann::json::parse(ReadFile(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, std::string("not valid JSON: ") + e.what());
-  }
-}
 
 // A number field, NaN when empty; throws InputError naming file and line when not a number.
 double OptionalNumber(const CsvTable& t, size_t row, size_t col) {
