@@ -32,7 +32,7 @@ starcal_fuzz_target(fuzz_png SOURCES ${_dir}/fuzz_image.cc DEPS starcal_image DE
 starcal_fuzz_target(fuzz_jpeg SOURCES ${_dir}/fuzz_image.cc DEPS starcal_image DEFINES STARCAL_FUZZ_IMAGE_FORMAT=3)
 starcal_fuzz_target(fuzz_manifest SOURCES ${_dir}/fuzz_manifest.cc DEPS starcal_series)
 starcal_fuzz_target(fuzz_detections_csv SOURCES ${_dir}/fuzz_detections_csv.cc DEPS starcal_series)
-starcal_fuzz_target(fuzz_calibration_json SOURCES ${_dir}/fuzz_calibration_json.cc DEPS starcal_calibrate)
+starcal_fuzz_target(fuzz_calibration_json SOURCES ${_dir}/fuzz_calibration_json.cc DEPS starcal_calibration)
 starcal_fuzz_target(fuzz_catalog_i239 SOURCES ${_dir}/fuzz_catalog.cc DEPS starcal_catalog DEFINES STARCAL_FUZZ_CATALOG_READER=0)
 starcal_fuzz_target(fuzz_catalog_i311 SOURCES ${_dir}/fuzz_catalog.cc DEPS starcal_catalog DEFINES STARCAL_FUZZ_CATALOG_READER=1)
 starcal_fuzz_target(fuzz_stellarium SOURCES ${_dir}/fuzz_catalog.cc DEPS starcal_catalog DEFINES STARCAL_FUZZ_CATALOG_READER=2)

@@ -11,6 +11,7 @@
 #include "starcal/analysis/analyses.h"
 #include "starcal/analysis/colour_model.h"
 #include "starcal/calibrate/joint_calibration.h"
+#include "starcal/calibration/colour_term.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
 #include "starcal/core/rotation.h"
@@ -175,6 +176,12 @@ ClassSeries MakeClassSeries(const std::map<char, double>& lateral_colour_um) {
   return c;
 }
 
+// The camera of one class from a colour_model block, as starcal::Calibration applies it.
+camera::CameraModel CameraForClass(const camera::CameraModel& camera, const nlohmann::json& block, char c,
+                                   const std::string& source) {
+  return ColourTerm::FromJson(block, source).CameraFor(camera, c, source);
+}
+
 TEST(ColourModel, InjectedLateralColourReproducedByTheClassCamera) {
   const ClassSeries cs = MakeClassSeries({{'M', 0.2}});
   const auto& s = cs.series;
@@ -246,9 +253,13 @@ TEST(ColourModel, NoInjectionNoTermAndCameraUnchanged) {
   EXPECT_NE(cm.reason.find("no colour dependence"), std::string::npos) << cm.reason;
   const nlohmann::json block = ColourModelJson(cm);
   EXPECT_EQ(block["type"], "none");
-  const camera::CameraModel same = CameraForClass(r.camera, block, 'M', "c.json");
-  EXPECT_EQ(same.du_coeffs_um, r.camera.du_coeffs_um);
-  EXPECT_EQ(same.dv_coeffs_um, r.camera.dv_coeffs_um);
+  // Asking a calibration without a colour term for a class is an error, never ignored.
+  try {
+    CameraForClass(r.camera, block, 'M', "c.json");
+    ADD_FAILURE() << "no error for a class without a colour term";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("c.json: has no colour term"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ColourModel, BadBlocksGiveInputErrorsNamingTheFile) {
@@ -273,7 +284,7 @@ TEST(ColourModel, BadBlocksGiveInputErrorsNamingTheFile) {
   EXPECT_NE(message(bc, block, 'M').find("polynomial distortion"), std::string::npos);
   nlohmann::json broken = block;
   broken["classes"]["M"]["du_um"] = {1.0};
-  EXPECT_NE(message(poly, broken, 'M').find("du_um must be an array of 3"), std::string::npos);
+  EXPECT_NE(message(poly, broken, 'M').find("du_um' must be an array of 3"), std::string::npos);
   broken = block;
   broken["normalisation_radius_mm"] = 1.0;
   EXPECT_NE(message(poly, broken, 'M').find("normalisation_radius_mm"), std::string::npos);

@@ -11,6 +11,7 @@
 #include "starcal/analysis/regression.h"
 #include "starcal/analysis/temperature.h"
 #include "starcal/calibrate/joint_calibration.h"
+#include "starcal/calibration/temperature_law.h"
 #include "starcal/core/error.h"
 
 namespace starcal::analysis {
@@ -72,7 +73,7 @@ TEST(Temperature, RecoversSlopeOnT4AndModelMapsWithinBudget) {
   // The model block round-trips and maps within 0.03 um RMS of the truth over the range.
   const nlohmann::json block = TemperatureModelJson(ta.model);
   for (double t : {15.0, 25.0, 35.0}) {
-    const camera::CameraModel at = CameraAtTemperature(c.r.camera, block, t, "test");
+    const camera::CameraModel at = TemperatureLaw::FromJson(block, "test").CameraAt(c.r.camera, t);
     EXPECT_NEAR(at.focal_length_mm, f.Value(t), 1e-12);
   }
   // Gauge-free: the mapping error against the truth at each temperature.

@@ -222,4 +222,44 @@ TEST_F(Cli, MapAppliesTheCalibrationsPixelPhaseBothWays) {
   EXPECT_NE(o.err.find("pixel_phase"), std::string::npos) << o.err;
 }
 
+TEST_F(Cli, MapRefusesWhatTheCalibrationCannotApply) {
+  const std::string camera = R"("model": {"name": "smetanin2017-generalized-distortion", "version": 1},
+      "image_size_px": [1024, 768], "pixel_pitch_um": 6.9, "focal_length_mm": 35.0,
+      "principal_point_offset_mm": [0, 0], "distortion": {"type": "none"})";
+  const std::string plain = Write("plain.json", "{" + camera + "}");
+  const std::string px = Write("px.csv", "x_px,y_px\n10,20\n");
+  const fs::path out = dir_ / "out.csv";
+  auto refused = [&](const std::string& args, const std::string& what) {
+    const Outcome o = RunStarcal(args);
+    EXPECT_EQ(o.exit_code, 1) << args << "\n" << o.err;
+    EXPECT_EQ(Lines(o.err), 1) << o.err;
+    EXPECT_NE(o.err.find(what), std::string::npos) << o.err;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  };
+  // A temperature or a class the calibration has no model for: an error, not the reference camera.
+  refused("map --calibration " + plain + " --pixels " + px + " --temperature-c 25 --out " + out.string(),
+          "plain.json: has no temperature model");
+  refused("map --calibration " + plain + " --pixels " + px + " --spectral-class M --out " + out.string(),
+          "plain.json: has no colour term");
+  // Pixels and directions outside the model's domain: named by file and line.
+  const std::string wild = Write("wild.csv", "x_px,y_px\n10,20\n1e308,5\n");
+  refused("map --calibration " + plain + " --pixels " + wild + " --out " + out.string(), "wild.csv:3: pixel");
+  const std::string behind = Write("behind.csv", "X,Y,Z\n0,0,1\n0.1,0,-1\n");
+  refused("map --calibration " + plain + " --directions " + behind + " --out " + out.string(), "behind.csv:3");
+  // A temperature model: applied in range, clamped with a warning outside it.
+  const std::string warm = Write("warm.json", "{" + camera + R"(, "temperature_model": {"type": "polynomial",
+      "sensor": "T4", "reference_temperature_c": 20, "valid_range_c": [15, 25],
+      "focal_length_mm": {"coefficients": [35.0, 0.001]}, "principal_point_u_mm": {"coefficients": [0]},
+      "principal_point_v_mm": {"coefficients": [0]}}})");
+  const std::string edge = Write("edge.csv", "x_px,y_px\n1000,700\n");
+  Outcome at25 = RunStarcal("map --calibration " + warm + " --pixels " + edge + " --temperature-c 25");
+  Outcome at40 = RunStarcal("map --calibration " + warm + " --pixels " + edge + " --temperature-c 40");
+  ASSERT_EQ(at25.exit_code, 0) << at25.err;
+  ASSERT_EQ(at40.exit_code, 0) << at40.err;
+  EXPECT_EQ(at25.out, at40.out);
+  EXPECT_TRUE(at25.err.empty()) << at25.err;
+  EXPECT_NE(at40.err.find("outside the temperature model's valid range [15, 25] C"), std::string::npos) << at40.err;
+  refused("map --calibration " + warm + " --pixels " + edge + " --temperature-c nan --out " + out.string(), "finite");
+}
+
 }  // namespace

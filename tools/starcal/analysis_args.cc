@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <map>
 
-#include "starcal/astrometry/utc_time.h"
 #include "starcal/core/error.h"
 
 namespace starcal::cli {
@@ -78,42 +77,18 @@ void AddAnalysisArgsJson(const AnalysisArgs& a, nlohmann::json* j) {
   (*j)["selection_search_nodes"] = a.selection_search_nodes;
 }
 
-analysis::AnalysisOutcome RunSeriesAnalyses(const series::Manifest& m,
-                                            const std::vector<calibrate::CalibrationFrame>& frames,
-                                            const calibrate::CalibrationResult& result, double focal_start_mm,
-                                            const analysis::AnalysisOptions& options, const std::string& out,
-                                            bool quiet) {
-  // Frame contexts from the manifest: time since the first frame, platform angle.
-  std::map<std::string, const series::FrameSpec*> spec_of;
-  for (const auto& f : m.frames) spec_of[f.id] = &f;
-  analysis::AnalysisInput in;
-  in.frames = &frames;
-  in.result = &result;
-  in.focal_start_mm = focal_start_mm;
-  for (const auto& f : frames) {
-    analysis::FrameContext c;
-    const auto it = spec_of.find(f.frame_id);
-    if (it != spec_of.end()) {
-      c.time_s = astrometry::SecondsBetween(m.frames.front().time, it->second->time);
-      c.platform_angle_deg = it->second->platform_angle_deg;
-    }
-    in.contexts.push_back(c);
+void PrintAnalysesSummary(const analysis::AnalysisOutcome& outcome, const std::string& out) {
+  std::printf("series analyses (%s/analysis/summary.json):\n", out.c_str());
+  for (const auto& [name, block] : outcome.summary["analyses"].items()) {
+    const std::string status = block.value("status", std::string("?"));
+    std::printf("  %-24s %s%s\n", name.c_str(), status.c_str(),
+                status == "ok" ? "" : (": " + block.value("reason", std::string())).c_str());
   }
-  analysis::AnalysisOutcome outcome = analysis::RunAnalyses(in, options, out);
-  if (!quiet) {
-    std::printf("series analyses (%s/analysis/summary.json):\n", out.c_str());
-    for (const auto& [name, block] : outcome.summary["analyses"].items()) {
-      const std::string status = block.value("status", std::string("?"));
-      std::printf("  %-24s %s%s\n", name.c_str(), status.c_str(),
-                  status == "ok" ? "" : (": " + block.value("reason", std::string())).c_str());
-    }
-    const auto& t = outcome.summary["analyses"]["temperature"];
-    if (t.contains("model"))
-      std::printf("  temperature model on %s: df/dT = %.4f +- %.4f um/C\n",
-                  t["model"]["sensor"].get<std::string>().c_str(), t["model"]["focal_slope_um_per_c"].get<double>(),
-                  t["model"]["focal_slope_sigma_um_per_c"].get<double>());
-  }
-  return outcome;
+  const auto& t = outcome.summary["analyses"]["temperature"];
+  if (t.contains("model"))
+    std::printf("  temperature model on %s: df/dT = %.4f +- %.4f um/C\n",
+                t["model"]["sensor"].get<std::string>().c_str(), t["model"]["focal_slope_um_per_c"].get<double>(),
+                t["model"]["focal_slope_sigma_um_per_c"].get<double>());
 }
 
 }  // namespace starcal::cli

@@ -1,6 +1,6 @@
 #pragma once
 // Options of the series analyses (docs/analyses.md) shared by `starcal analyse` and `starcal run`,
-// and the one call both make after their calibration.
+// and their printed summary.
 #include <string>
 #include <vector>
 
@@ -8,8 +8,6 @@
 #include <nlohmann/json.hpp>
 
 #include "starcal/analysis/analyses.h"
-#include "starcal/calibrate/calibration_result.h"
-#include "starcal/series/manifest.h"
 
 namespace starcal::cli {
 
@@ -36,12 +34,7 @@ analysis::AnalysisOptions MakeAnalysisOptions(const AnalysisArgs& args, int dist
 // The options as recorded in the outputs' provenance.
 void AddAnalysisArgsJson(const AnalysisArgs& args, nlohmann::json* options);
 
-// Runs every analysis on a finished calibration of `frames` (series and frame contexts from the
-// manifest) and writes <out>/analysis/*; prints one status line per analysis unless quiet.
-analysis::AnalysisOutcome RunSeriesAnalyses(const series::Manifest& manifest,
-                                            const std::vector<calibrate::CalibrationFrame>& frames,
-                                            const calibrate::CalibrationResult& result, double focal_start_mm,
-                                            const analysis::AnalysisOptions& options, const std::string& out,
-                                            bool quiet);
+// One status line per analysis of `outcome` (written into <out>/analysis) and the temperature model.
+void PrintAnalysesSummary(const analysis::AnalysisOutcome& outcome, const std::string& out);
 
 }  // namespace starcal::cli

@@ -74,20 +74,4 @@ std::string IdentificationSummary(const std::vector<calibrate::FrameReport>& rep
   return s;
 }
 
-std::vector<calibrate::FrameReport> WithCalibrationOutcome(const std::vector<calibrate::FrameReport>& reports,
-                                                           const calibrate::CalibrationResult& result,
-                                                           const std::vector<int>& frame_of_report) {
-  std::vector<calibrate::FrameReport> out = reports;
-  for (size_t i = 0; i < out.size(); ++i) {
-    const int k = frame_of_report[i];
-    if (k < 0) continue;
-    out[i].solution = result.frames[k];
-    if (!result.frames[k].used) {
-      out[i].status = "rejected";
-      out[i].reason = result.frames[k].reason;
-    }
-  }
-  return out;
-}
-
 }  // namespace starcal::cli

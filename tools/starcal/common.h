@@ -30,13 +30,6 @@ nlohmann::json Provenance(const std::vector<std::string>& argv, const nlohmann::
 // Loads the manifest's catalogue (with cache); prints what it loaded unless quiet.
 catalog::Catalog LoadCatalogFor(const series::Manifest& manifest, bool quiet);
 
-// The identification reports with the calibration's outcome per frame: its solution, and status
-// "rejected" with the reason for frames the fit did not use. frame_of_report[i]: index of report
-// i in result.frames, -1 when the frame was not calibrated.
-std::vector<calibrate::FrameReport> WithCalibrationOutcome(const std::vector<calibrate::FrameReport>& reports,
-                                                           const calibrate::CalibrationResult& result,
-                                                           const std::vector<int>& frame_of_report);
-
 // Writes frames.csv and stars.csv of identification (and calibration, when given).
 void WriteFrameTables(const std::string& out_dir, const std::vector<calibrate::FrameReport>& reports,
                       const calibrate::CalibrationResult* result, const std::vector<int>& frame_of_report);

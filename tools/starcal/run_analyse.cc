@@ -13,10 +13,9 @@
 #include "common.h"
 #include "identify_args.h"
 #include "starcal/analysis/analyses.h"
-#include "starcal/calibrate/joint_calibration.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
-#include "starcal/pipeline/identify_frames.h"
+#include "starcal/pipeline/run.h"
 #include "starcal/sim/simulator.h"
 
 namespace starcal::cli {
@@ -31,58 +30,59 @@ struct AnalyseArgs {
 };
 
 int RunAnalyse(const AnalyseArgs& a) {
+  pipeline::RunOptions options;
+  options.identify = MakeIdentifyOptions(a.id);
+  options.calibration.distortion_degree = a.degree;
+  options.analyses = true;
+  options.analysis = MakeAnalysisOptions(a.analysis, a.degree);
+  options.analysis_dir = a.out;
+  std::string why;
+  if (!options.IsValid(&why)) throw OptionsError(why);
   const series::Manifest m = series::ReadManifest(a.manifest);
-  const analysis::AnalysisOptions ao = MakeAnalysisOptions(a.analysis, a.degree);
-
+  const std::optional<sim::Truth> truth = a.truth.empty() ? std::nullopt : std::optional(sim::ReadTruth(a.truth));
   const catalog::Catalog cat = LoadCatalogFor(m, a.id.quiet);
   ProgressPrinter progress("identify", a.id.quiet);
-  const auto reports = pipeline::IdentifyFrames(m, cat, MakeIdentifyOptions(a.id), std::ref(progress));
-  if (!a.id.quiet) std::fprintf(stderr, "%s\n", IdentificationSummary(reports).c_str());
-  std::vector<int> frame_of_report;
-  const auto frames = pipeline::CalibrationFrames(reports, &frame_of_report);
-  const camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
-  const double f0 = pipeline::MeanIdentifiedFocalLengthMm(reports, m.camera.focal_length_mm);
-  calibrate::JointOptions jo;
-  jo.distortion_degree = a.degree;
-  jo.num_threads = 1;  // deterministic: see RunCalibration in run_calibrate.cc
-  const calibrate::CalibrationResult result = calibrate::CalibrateJoint(frames, sensor, f0, jo);
-
+  pipeline::RunHooks hooks;
+  hooks.identify_progress = std::ref(progress);
+  hooks.on_identified = [&](const std::vector<calibrate::FrameReport>& reports) {
+    if (!a.id.quiet) std::fprintf(stderr, "%s\n", IdentificationSummary(reports).c_str());
+  };
   MakeDirectories(a.out);
+  const pipeline::RunResult run = pipeline::Run(options, m, cat, hooks);
+  const calibrate::CalibrationResult& result = run.calibration;
   std::printf("joint calibration of %d frames, %d series; residual RMS %.4f um (without distortion %.4f um)\n",
-              static_cast<int>(frames.size()), static_cast<int>(result.series.size()), result.fit.residual_rms_um,
+              static_cast<int>(run.frames.size()), static_cast<int>(result.series.size()), result.fit.residual_rms_um,
               result.fit.residual_rms_uncorrected_um);
-  const analysis::AnalysisOutcome outcome = RunSeriesAnalyses(m, frames, result, f0, ao, a.out, false);
+  const analysis::AnalysisOutcome& outcome = *run.analyses;
+  PrintAnalysesSummary(outcome, a.out);
 
   // Outputs of calibrate, with the temperature model.
   nlohmann::json opts = IdentifyArgsJson(a.id);
   opts["method"] = "joint";
   opts["distortion_degree"] = a.degree;
   AddAnalysisArgsJson(a.analysis, &opts);
-  nlohmann::json cj = calibrate::CalibrationJson(result, frames, Provenance(CommandLine(), opts, &m));
-  if (outcome.temperature_model) cj["temperature_model"] = analysis::TemperatureModelJson(*outcome.temperature_model);
-  if (outcome.colour_model) cj["colour_model"] = *outcome.colour_model;
+  const nlohmann::json cj = run.CalibrationJson(Provenance(CommandLine(), opts, &m));
   WriteFileAtomic(a.out + "/calibration.json", cj.dump(2) + "\n");
-  WriteFrameTables(a.out, WithCalibrationOutcome(reports, result, frame_of_report), &result, frame_of_report);
+  WriteFrameTables(a.out, run.reports, &result, run.frame_of_report);
 
-  if (!a.truth.empty() && outcome.temperature_model) {
-    const sim::Truth truth = sim::ReadTruth(a.truth);
+  if (truth && outcome.temperature_model) {
     const auto& tm = *outcome.temperature_model;
     std::vector<double> temps;
     const int steps = 10;
     for (int k = 0; k <= steps; ++k) temps.push_back(tm.min_c + (tm.max_c - tm.min_c) * k / steps);
-    const auto checks = analysis::CheckTemperatureModel(result.camera, cj["temperature_model"], truth.camera,
-                                                        truth.focal_slope_um_per_c, truth.temperature_reference_c, temps);
+    const auto checks = analysis::CheckTemperatureModel(result.camera, cj["temperature_model"], truth->camera,
+                                                        truth->focal_slope_um_per_c, truth->temperature_reference_c, temps);
     nlohmann::json tc = nlohmann::json::array();
     double worst = 0;
     for (const auto& c : checks) {
       tc.push_back({{"temperature_c", c.temperature_c}, {"mapping_error_rms_um", c.rms_um}, {"mapping_error_max_um", c.max_um}});
       worst = std::max(worst, c.rms_um);
     }
-    nlohmann::json tj = {{"truth", a.truth}, {"true_focal_slope_um_per_c", truth.focal_slope_um_per_c},
+    nlohmann::json tj = {{"truth", a.truth}, {"true_focal_slope_um_per_c", truth->focal_slope_um_per_c},
                          {"temperature_model_mapping_error", tc}, {"worst_mapping_error_rms_um", worst}};
     WriteFileAtomic(a.out + "/analysis/truth_check.json", tj.dump(2) + "\n");
     std::printf("  vs truth: slope %.4f um/C true; mapping error with the temperature model <= %.4f um RMS over %.1f..%.1f C\n",
-                truth.focal_slope_um_per_c, worst, tm.min_c, tm.max_c);
+                truth->focal_slope_um_per_c, worst, tm.min_c, tm.max_c);
   }
   return 0;
 }

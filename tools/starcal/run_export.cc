@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "commands.h"
+#include "starcal/calibration/calibration.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/csv.h"
@@ -83,11 +84,25 @@ Command AddExport(CLI::App& app) {
       ->check(CLI::Range(2, 1000))
       ->capture_default_str();
   Runner run = [a]() {
-    const nlohmann::json cj = ReadJsonFile(a->calibration);
-    if (!cj.is_object()) throw InputError(a->calibration, "not a JSON object");
-    const camera::CameraModel cam = camera::CameraModelFromJson(cj, a->calibration);
     if (a->format != "fits-sip" && (!a->frames_csv.empty() || !a->frame_id.empty()))
       throw OptionsError("export: --frames-csv and --frame-id are for --format fits-sip");
+    const nlohmann::json cj = ReadJsonFile(a->calibration);
+    const Calibration calibration = Calibration::FromJson(cj, a->calibration);
+    const camera::CameraModel& cam = calibration.camera();
+    // What the format cannot carry is said, never dropped silently.
+    if (calibration.ground_models().pixel_phase.estimated)
+      std::fprintf(stderr,
+                   "warning: %s has a pixel_phase block (the centroid bias of its own detector chain); the %s export "
+                   "does not carry it: correct such centroids first (starcal map --pixel-phase)\n",
+                   a->calibration.c_str(), a->format.c_str());
+    if (calibration.colour_term().in_model)
+      std::fprintf(stderr, "warning: %s has a colour term (classes %s); the %s export holds the mean-colour model only\n",
+                   a->calibration.c_str(), calibration.colour_term().ClassNames().c_str(), a->format.c_str());
+    if (calibration.temperature_law().in_model && a->format != "c-header")
+      std::fprintf(stderr,
+                   "warning: %s has a temperature model (%s); the %s export holds its top-level camera only "
+                   "(--format c-header carries the law)\n",
+                   a->calibration.c_str(), calibration.temperature_law().sensor.c_str(), a->format.c_str());
     std::string text, summary;
     if (a->format == "json") {
       text = camera::ToJson(cam).dump(2) + "\n";

@@ -1,16 +1,15 @@
 // starcal map: apply a calibration to pixels (-> unit vectors) or directions (-> pixels).
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 
 #include "commands.h"
-#include "starcal/analysis/colour_model.h"
-#include "starcal/analysis/temperature.h"
-#include "starcal/calibrate/ground_models.h"
-#include "starcal/camera/camera_json.h"
+#include "starcal/calibration/calibration.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/csv.h"
 #include "starcal/core/error.h"
-#include "starcal/core/json_reader.h"
 
 namespace starcal::cli {
 
@@ -19,6 +18,7 @@ Command AddMap(CLI::App& app) {
   struct Args {
     std::string calibration, pixels, directions, out;
     double temperature_c = NAN;
+    bool temperature_given = false;
     std::string spectral_class;
     bool pixel_phase = false;
   };
@@ -28,11 +28,17 @@ Command AddMap(CLI::App& app) {
   auto* dir = sub->add_option("--directions", a->directions, "CSV with X,Y,Z (camera frame)")->check(CLI::ExistingFile);
   px->excludes(dir);
   dir->excludes(px);
-  sub->add_option("--temperature-c", a->temperature_c,
-                  "Temperature (C) for a temperature-dependent calibration");
+  sub->add_option_function<double>(
+      "--temperature-c",
+      [a](double t) {
+        a->temperature_c = t;
+        a->temperature_given = true;
+      },
+      "Temperature (C) of the calibration's temperature-model sensor: f, x0, y0 from its law (clamped to its "
+      "valid range, with a warning; an error when the calibration has no temperature model)");
   sub->add_option("--spectral-class", a->spectral_class,
                   "Spectral class (B, A, F, G, K, M) of the stars: applies the calibration's colour_model "
-                  "(unchanged when its type is none)")
+                  "(an error when it has none or not that class)")
       ->check(CLI::IsMember({"O", "B", "A", "F", "G", "K", "M"}));
   sub->add_flag("--pixel-phase", a->pixel_phase,
                 "The pixels are centroids measured like the calibration's own (same detector and centroider): "
@@ -40,22 +46,23 @@ Command AddMap(CLI::App& app) {
   sub->add_option("--out", a->out, "Output CSV (default: standard output)");
   Runner run = [a]() {
     if (a->pixels.empty() && a->directions.empty()) throw OptionsError("map: give --pixels or --directions");
-    const nlohmann::json cj = ReadJsonFile(a->calibration);
-    camera::CameraModel cam = camera::CameraModelFromJson(cj, a->calibration);
-    if (!std::isnan(a->temperature_c))  // f, x0, y0 from the temperature model (analysis/temperature.h)
-      cam = analysis::CameraAtTemperature(cam, cj.value("temperature_model", nlohmann::json::object()),
-                                          a->temperature_c, a->calibration);
-    if (!a->spectral_class.empty()) {  // per-class distortion correction (analysis/colour_model.h)
-      if (!cj.contains("colour_model"))
-        throw InputError(a->calibration, "no colour_model block (written by starcal analyse) for --spectral-class");
-      cam = analysis::CameraForClass(cam, cj.at("colour_model"), a->spectral_class[0], a->calibration);
+    const Calibration calibration = Calibration::Load(a->calibration);
+    Conditions conditions;
+    if (!std::isnan(a->temperature_c) || a->temperature_given) conditions.temperature_c = a->temperature_c;
+    if (!a->spectral_class.empty()) conditions.spectral_class = a->spectral_class[0];
+    conditions.pixel_phase = a->pixel_phase;
+    calibration.CameraFor(conditions);  // refuses conditions the calibration has no model for, before any row
+    if (calibration.TemperatureClamped(conditions)) {
+      const TemperatureLaw& law = calibration.temperature_law();
+      std::fprintf(stderr,
+                   "warning: %g C lies outside the temperature model's valid range [%g, %g] C (%s); the model is "
+                   "evaluated at %g C, as the C header does\n",
+                   a->temperature_c, law.min_c, law.max_c, law.sensor.c_str(), law.ClampC(a->temperature_c));
     }
-    calibrate::PixelPhaseCorrection phase;  // not estimated: pixels unchanged
-    if (a->pixel_phase) {
-      phase = calibrate::GroundModelsFromJson(cj, a->calibration).pixel_phase;
-      if (!phase.estimated)
-        throw InputError(a->calibration, "no pixel_phase block (calibrate --pixel-phase K writes one) for --pixel-phase");
-    }
+    // One row: the mapped values, or InputError naming the file and line.
+    const auto row_error = [](const CsvTable& t, const std::string& path, size_t r, const Error& e) {
+      return InputError(path + ":" + std::to_string(t.LineOf(r)), e.what());
+    };
     std::string text;
     if (!a->pixels.empty()) {
       const CsvTable t = CsvTable::Read(a->pixels);
@@ -63,7 +70,12 @@ Command AddMap(CLI::App& app) {
       CsvWriter w({"x_px", "y_px", "X", "Y", "Z"});
       for (size_t r = 0; r < t.num_rows(); ++r) {
         const Eigen::Vector2d p(t.Number(r, cx), t.Number(r, cy));
-        const Eigen::Vector3d d = cam.DirectionFromPixel(phase.CorrectPx(p));
+        Eigen::Vector3d d;
+        try {
+          d = calibration.DirectionFromPixel(p, conditions);
+        } catch (const DomainError& e) {
+          throw row_error(t, a->pixels, r, e);
+        }
         w.Add(p.x()).Add(p.y()).Add(d.x()).Add(d.y()).Add(d.z());
         w.EndRow();
       }
@@ -74,20 +86,24 @@ Command AddMap(CLI::App& app) {
       CsvWriter w({"X", "Y", "Z", "x_px", "y_px"});
       for (size_t r = 0; r < t.num_rows(); ++r) {
         const Eigen::Vector3d d(t.Number(r, cx), t.Number(r, cy), t.Number(r, cz));
-        const auto p = cam.PixelFromDirection(d);
-        w.Add(d.x()).Add(d.y()).Add(d.z());
-        if (p) {
-          const Eigen::Vector2d measured = phase.MeasuredPx(*p);
-          w.Add(measured.x()).Add(measured.y());
-        } else {
-          w.Add(std::string("nan")).Add(std::string("nan"));
+        Eigen::Vector2d p;
+        try {
+          p = calibration.PixelFromDirection(d, conditions);
+        } catch (const DomainError& e) {
+          throw row_error(t, a->directions, r, e);
         }
+        w.Add(d.x()).Add(d.y()).Add(d.z()).Add(p.x()).Add(p.y());
         w.EndRow();
       }
       text = w.text();
     }
-    if (a->out.empty()) std::cout << text;
-    else WriteFileAtomic(a->out, text);
+    if (!a->out.empty()) {
+      WriteFileAtomic(a->out, text);
+    } else {
+      std::cout << text;
+      std::cout.flush();
+      if (!std::cout) throw Error("standard output: write failed (" + std::string(std::strerror(errno)) + ")");
+    }
     return 0;
   };
   return {sub, run};

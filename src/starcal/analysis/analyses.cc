@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "starcal/analysis/analyses_internal.h"
+#include "starcal/calibration/temperature_law.h"
 #include "starcal/camera/mapping_error.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
@@ -252,8 +253,9 @@ std::vector<TemperatureCheck> CheckTemperatureModel(const camera::CameraModel& c
                                                     double slope_um_per_c, double truth_reference_c,
                                                     const std::vector<double>& temperatures_c) {
   std::vector<TemperatureCheck> out;
+  const TemperatureLaw law = TemperatureLaw::FromJson(block, "temperature_model");
   for (double t : temperatures_c) {
-    const camera::CameraModel model = CameraAtTemperature(calibrated, block, t, "temperature_model");
+    const camera::CameraModel model = law.in_model ? law.CameraAt(calibrated, t) : calibrated;
     camera::CameraModel truth = truth_at_reference;
     truth.focal_length_mm += slope_um_per_c * 1e-3 * (t - truth_reference_c);
     const auto me = camera::MappingError(truth, model);

@@ -8,8 +8,8 @@
 //        u - u0 + D(u, v) + dD_c(u, v) = f X/Z      (SPEC eq. 1, sensor mm / um)
 //    The calibrated D is the one of the calibration's mix of star colours: a star of unknown
 //    class keeps D alone;
-//  - the `colour_model` block of calibration.json, and the camera of one class from it
-//    (what `starcal map --spectral-class` applies).
+//  - the `colour_model` block of calibration.json (applied by calibration/colour_term.h:
+//    `starcal map --spectral-class`, starcal::Calibration).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -72,13 +72,5 @@ ColourModel BuildColourModel(const SpectralClassAnalysis& analysis, const camera
 // "none" (with the reason); the test; per class the coefficients `du_um`, `dv_um` with their
 // `terms`, covariance and edge figures; `normalisation_radius_mm`, `sign`, `reference`.
 nlohmann::json ColourModelJson(const ColourModel& model);
-
-// The camera for stars of one spectral class: the block's dD_c added to the distortion
-// coefficients. Type "none": the camera unchanged. A pinhole camera becomes polynomial of the
-// block's degree. Throws InputError(source, ...) for a malformed block, a class not in it, a
-// different normalisation radius, or a distortion that cannot carry the term (Brown-Conrady,
-// polynomial degree below the block's).
-camera::CameraModel CameraForClass(const camera::CameraModel& camera, const nlohmann::json& colour_block,
-                                   char spectral_class, const std::string& source);
 
 }  // namespace starcal::analysis

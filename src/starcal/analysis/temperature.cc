@@ -224,18 +224,6 @@ json FitJson(const PolynomialFit& f, const char* unit) {
           {"points", f.points}};
 }
 
-double EvaluateBlock(const json& block, double dt, const std::string& source, const char* key) {
-  if (!block.contains(key) || !block[key].contains("coefficients") || !block[key]["coefficients"].is_array())
-    throw InputError(source, std::string("temperature_model.") + key + ".coefficients is missing");
-  double v = 0, p = 1;
-  for (const auto& c : block[key]["coefficients"]) {
-    if (!c.is_number()) throw InputError(source, std::string("temperature_model.") + key + " has a non-number");
-    v += c.get<double>() * p;
-    p *= dt;
-  }
-  return v;
-}
-
 }  // namespace
 
 json TemperatureModelJson(const TemperatureModel& m) {
@@ -249,25 +237,6 @@ json TemperatureModelJson(const TemperatureModel& m) {
           {"distortion", "held at the calibrated (temperature-independent) polynomial"},
           {"note", "f fitted to per-frame f (distortion fixed) over all series; x0, y0 to the per-series "
                    "joint values; covariance per block (the three fits are independent)"}};
-}
-
-camera::CameraModel CameraAtTemperature(const camera::CameraModel& camera, const json& block,
-                                        double temperature_c, const std::string& source) {
-  if (!block.is_object()) throw InputError(source, "temperature_model is not an object");
-  const std::string type = block.value("type", std::string("none"));
-  if (type == "none") return camera;
-  if (type != "polynomial") throw InputError(source, "temperature model type '" + type + "' is not supported");
-  if (!block.contains("reference_temperature_c") || !block["reference_temperature_c"].is_number())
-    throw InputError(source, "temperature_model.reference_temperature_c is missing");
-  if (!std::isfinite(temperature_c)) throw OptionsError("temperature must be finite");
-  const double dt = temperature_c - block["reference_temperature_c"].get<double>();
-  camera::CameraModel c = camera;
-  c.focal_length_mm = EvaluateBlock(block, dt, source, "focal_length_mm");
-  c.principal_point_mm = {EvaluateBlock(block, dt, source, "principal_point_u_mm"),
-                          EvaluateBlock(block, dt, source, "principal_point_v_mm")};
-  std::string err;
-  if (!c.IsValid(&err)) throw InputError(source, "temperature model gives an invalid camera: " + err);
-  return c;
 }
 
 }  // namespace starcal::analysis

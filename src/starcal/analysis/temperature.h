@@ -3,7 +3,8 @@
 // point re-fitted with the calibrated distortion held fixed, regressions of f, x0, y0 against
 // every temperature sensor (per frame and per series), the best sensor, and a temperature model
 // f(T), x0(T), y0(T) fitted over all series, with covariance, that calibration.json carries
-// under `temperature_model` and `starcal map --temperature-c` applies.
+// under `temperature_model` (evaluated by calibration/temperature_law.h: `starcal map
+// --temperature-c`, starcal::Calibration).
 #include <optional>
 #include <string>
 #include <vector>
@@ -72,9 +73,4 @@ TemperatureAnalysis AnalyseTemperature(const std::vector<calibrate::CalibrationF
 // The `temperature_model` block of calibration.json (type "polynomial": coefficients about
 // the reference temperature, their covariance, the range).
 nlohmann::json TemperatureModelJson(const TemperatureModel& model);
-// The camera at temperature T (C): f, u0, v0 from the model block (`type` none: unchanged).
-// Throws InputError(source, ...) on a malformed block.
-camera::CameraModel CameraAtTemperature(const camera::CameraModel& camera, const nlohmann::json& model_block,
-                                        double temperature_c, const std::string& source);
-
 }  // namespace starcal::analysis

@@ -8,11 +8,13 @@
 #include <nlohmann/json.hpp>
 
 #include "starcal/calibrate/calibration_frame.h"
-#include "starcal/calibrate/pixel_phase.h"
+#include "starcal/calibration/pixel_phase.h"
 #include "starcal/calibrate/refraction_model.h"
 #include "starcal/camera/camera_model.h"
 
 namespace starcal::calibrate {
+
+using ::starcal::PixelPhaseCorrection;
 
 struct CalibrationResult {
   std::string method;                       // "joint" or "stepwise"

@@ -91,6 +91,8 @@ void ReadPolynomial(const Reader& reader, const json& distortion, CameraModel* m
   model->dv_coeffs_um = Eigen::VectorXd::Zero(n);
   const json& terms = reader.Get(distortion, "terms", "distortion");
   if (!terms.is_array()) reader.Fail("distortion.terms", "must be an array");
+  // An empty list would be a distortion-free camera in disguise: a pinhole says type "none".
+  if (terms.empty()) reader.Fail("distortion.terms", "is empty (a camera without distortion has type \"none\")");
   std::set<std::pair<int, int>> seen;
   for (size_t index = 0; index < terms.size(); ++index) {
     const std::string path = "distortion.terms[" + std::to_string(index) + "]";

@@ -37,4 +37,11 @@ class SolveError : public Error {
   using Error::Error;
 };
 
+// A value outside the domain of a model (non-finite, behind the camera, outside the sensor's
+// domain): the model is never extrapolated silently.
+class DomainError : public Error {
+ public:
+  using Error::Error;
+};
+
 }  // namespace starcal

@@ -84,13 +84,19 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
   r.temperatures_c = f.temperatures_c;
   std::vector<detect::Detection> dets;
   try {
-    if (!f.detections_path.empty()) {
+    const series::FrameStarsSource source = series::StarsSourceOf(f);
+    if (source == series::FrameStarsSource::kDetections) {
+      dets = *f.detections;
+    } else if (source == series::FrameStarsSource::kDetectionsFile) {
       dets = series::ReadDetectionsCsv(f.detections_path);
     } else {
-      const image::Image img = image::ReadImage(f.image_path);
+      const std::string name = source == series::FrameStarsSource::kImage ? "frame " + f.id + " image" : f.image_path;
+      image::Image read;
+      if (source == series::FrameStarsSource::kImageFile) read = image::ReadImage(f.image_path);
+      const image::Image& img = source == series::FrameStarsSource::kImage ? *f.image : read;
       if (img.width_px() != m.camera.width_px || img.height_px() != m.camera.height_px) {
         r.status = "unreadable";
-        r.reason = fmt::format("{}: image is {} x {} px, the manifest's camera {} x {}", f.image_path,
+        r.reason = fmt::format("{}: image is {} x {} px, the manifest's camera {} x {}", name,
                                img.width_px(), img.height_px(), m.camera.width_px, m.camera.height_px);
         return r;
       }
@@ -98,7 +104,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
       dets = detect::DetectStars(img, detect::DetectOptions(), &summary);
       if (!summary.usable) {
         r.status = "unusable";
-        r.reason = f.image_path + ": " + summary.reason;
+        r.reason = name + ": " + summary.reason;
         return r;
       }
     }

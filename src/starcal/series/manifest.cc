@@ -267,4 +267,16 @@ json ManifestToJson(const Manifest& m, const std::string& folder) {
   return j;
 }
 
+FrameStarsSource StarsSourceOf(const FrameSpec& frame) {
+  const int given = (frame.detections != nullptr) + !frame.detections_path.empty() + (frame.image != nullptr) +
+                    !frame.image_path.empty();
+  if (given != 1)
+    throw InputError("frame " + frame.id, given == 0 ? "gives no stars (detections or an image)"
+                                                     : "gives more than one of detections and image");
+  if (frame.detections) return FrameStarsSource::kDetections;
+  if (!frame.detections_path.empty()) return FrameStarsSource::kDetectionsFile;
+  if (frame.image) return FrameStarsSource::kImage;
+  return FrameStarsSource::kImageFile;
+}
+
 }  // namespace starcal::series

@@ -3,6 +3,7 @@
 // series. Relative paths are resolved against the manifest's folder.
 #include <Eigen/Core>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -12,6 +13,8 @@
 #include "starcal/astrometry/apparent_places.h"
 #include "starcal/core/parity.h"
 #include "starcal/core/rotation.h"
+#include "starcal/detect/detection.h"
+#include "starcal/image/image.h"
 
 namespace starcal::series {
 
@@ -47,7 +50,17 @@ struct FrameSpec {
   std::optional<Eigen::Vector3d> velocity_km_s;   // spacecraft velocity, GCRS (km/s)
   std::string image_path;          // absolute path of the image, or empty
   std::string detections_path;     // absolute path of the detections CSV, or empty
+  // In memory instead of a file (library and Python callers): the frame's measured stars, or its
+  // pixels (detected like an image file). A frame gives exactly one of detections,
+  // detections_path, image and image_path (FrameStarsSource).
+  std::shared_ptr<const std::vector<detect::Detection>> detections;
+  std::shared_ptr<const image::Image> image;
 };
+
+// Where a frame's stars come from; throws InputError(frame id, ...) unless exactly one source is
+// given.
+enum class FrameStarsSource { kDetections, kDetectionsFile, kImage, kImageFile };
+FrameStarsSource StarsSourceOf(const FrameSpec& frame);
 
 // A whole manifest.
 struct Manifest {

@@ -1,9 +1,9 @@
-#include "starcal/calibrate/pixel_phase.h"
+#include "starcal/calibration/pixel_phase.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace starcal::calibrate {
+namespace starcal {
 
 void PixelPhaseCorrection::Basis(double coordinate_px, int harmonics, double* out) {
   const double phase = coordinate_px - std::round(coordinate_px);
@@ -35,4 +35,4 @@ Eigen::Vector2d PixelPhaseCorrection::MeasuredPx(const Eigen::Vector2d& true_px)
   return measured;
 }
 
-}  // namespace starcal::calibrate
+}  // namespace starcal

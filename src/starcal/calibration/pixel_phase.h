@@ -13,7 +13,7 @@
 
 #include <vector>
 
-namespace starcal::calibrate {
+namespace starcal {
 
 struct PixelPhaseCorrection {
   bool estimated = false;         // false: no correction
@@ -30,4 +30,4 @@ struct PixelPhaseCorrection {
   static void Basis(double coordinate_px, int harmonics, double* out);
 };
 
-}  // namespace starcal::calibrate
+}  // namespace starcal

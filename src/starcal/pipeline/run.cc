@@ -1,0 +1,197 @@
+#include "starcal/pipeline/run.h"
+
+#include <cmath>
+
+#include "starcal/astrometry/utc_time.h"
+#include "starcal/calibrate/joint_calibration.h"
+#include "starcal/calibrate/stepwise_calibration.h"
+#include "starcal/core/atomic_file.h"
+#include "starcal/core/error.h"
+
+namespace starcal::pipeline {
+namespace {
+
+constexpr int kDefaultStepwiseIterations = 3;
+
+bool Fail(std::string* error, const std::string& message) {
+  if (error) *error = message;
+  return false;
+}
+
+// Frame contexts of the analyses from the manifest: time since the first frame, platform angle.
+std::vector<analysis::FrameContext> FrameContexts(const series::Manifest& m,
+                                                  const std::vector<calibrate::CalibrationFrame>& frames) {
+  std::map<std::string, const series::FrameSpec*> spec_of;
+  for (const auto& f : m.frames) spec_of[f.id] = &f;
+  std::vector<analysis::FrameContext> contexts;
+  for (const auto& f : frames) {
+    analysis::FrameContext c;
+    const auto it = spec_of.find(f.frame_id);
+    if (it != spec_of.end()) {
+      c.time_s = astrometry::SecondsBetween(m.frames.front().time, it->second->time);
+      c.platform_angle_deg = it->second->platform_angle_deg;
+    }
+    contexts.push_back(c);
+  }
+  return contexts;
+}
+
+}  // namespace
+
+const char* CalibrationMethodName(CalibrationMethod method) {
+  return method == CalibrationMethod::kJoint ? "joint" : "stepwise";
+}
+
+const char* RobustLossName(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::kHuber: return "huber";
+    case RobustLoss::kCauchy: return "cauchy";
+    case RobustLoss::kNone: return "none";
+  }
+  return "?";
+}
+
+bool CalibrationOptions::IsValid(std::string* error) const {
+  if (distortion_degree < 0 || distortion_degree > 8) return Fail(error, "distortion degree must be in [0, 8]");
+  if (!(outlier_sigma >= 2.0 && outlier_sigma <= 100.0)) return Fail(error, "outlier sigma must be in [2, 100]");
+  if (!(sigma_floor_px >= 0.0 && sigma_floor_px <= 10.0)) return Fail(error, "sigma floor must be in [0, 10] px");
+  if (pixel_phase_harmonics < 0 || pixel_phase_harmonics > 8) return Fail(error, "pixel-phase harmonics must be in [0, 8]");
+  if (refraction_zenith_start_icrs) {
+    if (refraction != RefractionMode::kEstimate) return Fail(error, "a refraction zenith start needs the refraction estimate");
+    if (!refraction_zenith_start_icrs->allFinite() || std::abs(refraction_zenith_start_icrs->norm() - 1.0) > 1e-9)
+      return Fail(error, "the refraction zenith start must be a unit vector");
+  }
+  if (method == CalibrationMethod::kStepwise) {
+    // What the paper's steps do not have is refused, not silently replaced by the joint fit.
+    if (distortion_degree < 1)
+      return Fail(error, "the stepwise method fits the distortion in its step 4: it needs distortion degree >= 1 "
+                         "(a pinhole calibration is --method joint --distortion-degree 0)");
+    if (loss) return Fail(error, "the robust loss is an option of the joint method; the stepwise method rejects outliers");
+    if (sigma_floor_px > 0) return Fail(error, "the sigma floor is an option of the joint method, not of stepwise");
+    if (pixel_phase_harmonics > 0) return Fail(error, "the pixel-phase estimate needs the joint method");
+    if (refraction == RefractionMode::kEstimate) return Fail(error, "the refraction estimate needs the joint method");
+    if (stepwise_iterations && (*stepwise_iterations < 0 || *stepwise_iterations > 50))
+      return Fail(error, "stepwise iterations must be in [0, 50]");
+  } else {
+    if (stepwise_iterations) return Fail(error, "stepwise iterations are an option of the stepwise method");
+    if (pixel_phase_harmonics > 0 && distortion_degree < 1)
+      return Fail(error, "the pixel-phase estimate needs distortion degree >= 1");
+  }
+  return true;
+}
+
+bool RunOptions::IsValid(std::string* error) const {
+  if (!identify.IsValid(error) || !calibration.IsValid(error)) return false;
+  if (analyses) {
+    if (analysis_dir.empty()) return Fail(error, "the analyses need a folder to write into");
+    if (!analysis.IsValid(error)) return false;
+  }
+  return true;
+}
+
+Calibrator MakeCalibrator(const CalibrationOptions& o, const series::Manifest& m, double focal_start_mm) {
+  std::string why;
+  if (!o.IsValid(&why)) throw OptionsError(why);
+  if (o.refraction == RefractionMode::kEstimate && m.site)
+    throw OptionsError("the refraction estimate is for ground frames without a site; " + m.path +
+                       " gives a site, whose refraction the apparent places apply already");
+  const camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
+  if (o.method == CalibrationMethod::kJoint) {
+    calibrate::JointOptions j;
+    j.distortion_degree = o.distortion_degree;
+    j.loss = RobustLossName(o.loss.value_or(RobustLoss::kHuber));
+    j.outlier_threshold = o.outlier_sigma;
+    j.refraction.estimate = o.refraction == RefractionMode::kEstimate;
+    if (o.refraction_zenith_start_icrs) j.refraction.zenith_start_icrs = *o.refraction_zenith_start_icrs;
+    j.sigma_floor_px = o.sigma_floor_px;
+    j.pixel_phase_harmonics = o.pixel_phase_harmonics;
+    // One Ceres thread: its multi-threaded cost/gradient/Schur sums depend on the thread
+    // schedule, which changed the last digits of calibration.json between --threads 1 and 2.
+    j.num_threads = 1;
+    return [sensor, focal_start_mm, j](const std::vector<calibrate::CalibrationFrame>& frames) {
+      return calibrate::CalibrateJoint(frames, sensor, focal_start_mm, j);
+    };
+  }
+  calibrate::StepwiseOptions s;
+  s.distortion_degree = o.distortion_degree;
+  s.iterations = o.stepwise_iterations.value_or(kDefaultStepwiseIterations);
+  s.outlier_threshold = o.outlier_sigma;
+  return [sensor, focal_start_mm, s](const std::vector<calibrate::CalibrationFrame>& frames) {
+    return calibrate::CalibrateStepwise(frames, sensor, focal_start_mm, s);
+  };
+}
+
+std::vector<calibrate::FrameReport> WithCalibrationOutcome(const std::vector<calibrate::FrameReport>& reports,
+                                                           const calibrate::CalibrationResult& result,
+                                                           const std::vector<int>& frame_of_report) {
+  std::vector<calibrate::FrameReport> out = reports;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const int k = frame_of_report[i];
+    if (k < 0) continue;
+    out[i].solution = result.frames[k];
+    if (!result.frames[k].used) {
+      out[i].status = "rejected";
+      out[i].reason = result.frames[k].reason;
+    }
+  }
+  return out;
+}
+
+nlohmann::json RunResult::CalibrationJson(const nlohmann::json& provenance) const {
+  nlohmann::json j = calibrate::CalibrationJson(calibration, frames, provenance);
+  if (analyses && analyses->temperature_model)
+    j["temperature_model"] = analysis::TemperatureModelJson(*analyses->temperature_model);
+  if (analyses && analyses->colour_model) j["colour_model"] = *analyses->colour_model;
+  return j;
+}
+
+RunResult Run(const RunOptions& options, const series::Manifest& manifest, const catalog::Catalog& catalog,
+              const RunHooks& hooks) {
+  std::string why;
+  if (!options.IsValid(&why)) throw OptionsError(why);
+  RunResult out;
+  const std::vector<calibrate::FrameReport> identified =
+      hooks.resume ? IdentifyFramesResumable(manifest, catalog, options.identify, *hooks.resume, hooks.resume_batch,
+                                             nullptr, hooks.identify_progress)
+                   : IdentifyFrames(manifest, catalog, options.identify, hooks.identify_progress);
+  if (hooks.on_identified) hooks.on_identified(identified);
+  out.frames = CalibrationFrames(identified, &out.frame_of_report);
+  out.focal_start_mm = MeanIdentifiedFocalLengthMm(identified, manifest.camera.focal_length_mm);
+  const Calibrator calibrator = MakeCalibrator(options.calibration, manifest, out.focal_start_mm);
+  out.calibration = calibrator(out.frames);
+  out.reports = WithCalibrationOutcome(identified, out.calibration, out.frame_of_report);
+  if (options.analyses) {
+    if (options.calibration.distortion_degree < 1) {
+      out.warnings.push_back("analyses skipped: they need distortion degree >= 1");
+    } else {
+      analysis::AnalysisInput in;
+      in.frames = &out.frames;
+      in.result = &out.calibration;
+      in.focal_start_mm = out.focal_start_mm;
+      in.contexts = FrameContexts(manifest, out.frames);
+      analysis::AnalysisOptions ao = options.analysis;
+      ao.series_fit.distortion_degree = options.calibration.distortion_degree;
+      out.analyses = analysis::RunAnalyses(in, ao, options.analysis_dir);
+    }
+  }
+  if (options.holdout) out.holdout = RunHoldout(out.frames, calibrator);
+  return out;
+}
+
+std::vector<std::string> WriteRunOutputs(const RunResult& r, const std::string& out_dir, const nlohmann::json& provenance,
+                                         double pixel_pitch_um) {
+  MakeDirectories(out_dir);
+  WriteFileAtomic(out_dir + "/calibration.json", r.CalibrationJson(provenance).dump(2) + "\n");
+  WriteFileAtomic(out_dir + "/frames.csv", calibrate::FramesCsv(r.reports));
+  WriteFileAtomic(out_dir + "/stars.csv", calibrate::StarsCsv(r.reports, &r.calibration, r.frame_of_report));
+  std::vector<std::string> written = {"calibration.json", "frames.csv", "stars.csv"};
+  if (r.holdout) {
+    WriteFileAtomic(out_dir + "/holdout.csv", HoldoutCsv(*r.holdout));
+    WriteFileAtomic(out_dir + "/holdout.json", HoldoutJson(*r.holdout).dump(2) + "\n");
+    WriteFileAtomic(out_dir + "/holdout_stars.csv", HoldoutStarsCsv(*r.holdout, r.frames, pixel_pitch_um));
+    for (const char* f : {"holdout.csv", "holdout.json", "holdout_stars.csv"}) written.push_back(f);
+  }
+  return written;
+}
+
+}  // namespace starcal::pipeline
