@@ -128,7 +128,8 @@ TEST(ReadTiff, StripsTilesDepthsAndColour) {
     for (int y = 0; y < 33; y += 4)
       for (int x = 0; x < 45; x += 3) {
         const double p = Pattern(x, y, max_value);
-        const double expected = c.samples == 1 ? p : (p + std::floor(p / 2) + std::floor(p / 3)) / 3.0;
+        // Colour: the channel sum, a channel at the top code stored as 3 x top code (image/colour.h).
+        const double expected = c.samples == 1 ? p : p >= max_value ? 3.0 * max_value : p + std::floor(p / 2) + std::floor(p / 3);
         ASSERT_NEAR(image.at(x, y), expected, 1e-3 * std::max(1.0, expected)) << x << "," << y;
       }
   }
@@ -159,7 +160,7 @@ TEST(ReadPng, DepthsColourAndBadFiles) {
       for (int y = 0; y < 31; y += 3)
         for (int x = 0; x < 29; x += 2) {
           const double p = Pattern(x, y, max_value);
-          const double expected = rgb ? (p + std::floor(p / 2) + std::floor(p / 3)) / 3.0 : p;
+          const double expected = !rgb ? p : p >= max_value ? 3.0 * max_value : p + std::floor(p / 2) + std::floor(p / 3);
           ASSERT_NEAR(image.at(x, y), expected, 1e-3 * std::max(1.0, expected));
         }
     }

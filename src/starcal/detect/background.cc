@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "starcal/core/error.h"
+#include "starcal/detect/clipped_noise.h"
 
 namespace starcal::detect {
 namespace {
@@ -81,6 +82,17 @@ class SampleHistogram {
     return overflow_ < n_ / 2;
   }
   size_t size() const { return n_; }
+  // True when the plain clipped statistics do not describe the samples: a noticeable share
+  // stored as 0 (clipped at zero) or a noise of a few ADU, where the rounding to integers matters.
+  bool NeedsClippedModel(double noise_adu) const {
+    return (first_ == 0 && used_ > 0 && counts_[0] * 100 >= n_) || noise_adu < kQuantisedBelowAdu;
+  }
+  // The censored, quantised Gaussian of detect/clipped_noise.h fitted to the histogram.
+  bool FitClipped(double clip, ClippedGaussianFit* fit) const {
+    return FitClippedGaussian(counts_.data(), first_, used_, clip, fit);
+  }
+  // Below this noise (ADU) integer data is described by the quantised model.
+  static constexpr double kQuantisedBelowAdu = 2.0;
   // The element of rank n/2, as nth_element would give.
   double Median() const {
     size_t below = 0;
@@ -289,6 +301,10 @@ BackgroundMap::BackgroundMap(const image::Image& image, int tile_px, double clip
   centre_y_ = TileCentres(height_, tile_, ny_);
   level_.assign(nx_ * ny_, 0.0f);
   noise_.assign(nx_ * ny_, 0.0f);
+  latent_level_.assign(nx_ * ny_, 0.0f);
+  latent_sigma_.assign(nx_ * ny_, 0.0f);
+  clipped_.assign(nx_ * ny_, 0.0f);
+  model_tile_.assign(nx_ * ny_, 0);
   std::vector<char> valid(nx_ * ny_, 0);
   std::vector<float> samples;
   SampleHistogram histogram;
@@ -304,6 +320,13 @@ BackgroundMap::BackgroundMap(const image::Image& image, int tile_px, double clip
         const TileSamples& t = tile_samples[i];
         if (histogram.Fill(t.values.data(), t.count, t.lowest, t.highest)) {
           valid[j * nx_ + i] = ClippedStats(histogram, clip_sigma, level, noise);
+          latent_sigma_[j * nx_ + i] = *noise;
+          latent_level_[j * nx_ + i] = *level;
+          if (valid[j * nx_ + i] && histogram.NeedsClippedModel(*noise)) {
+            // (No fit when all samples share one value: the plain statistics stand.)
+            ClippedGaussianFit fit;
+            if (histogram.FitClipped(clip_sigma, &fit)) ApplyClippedFit(fit, j * nx_ + i);
+          }
           continue;
         }
         samples.assign(t.values.begin(), t.values.begin() + t.count);
@@ -313,6 +336,8 @@ BackgroundMap::BackgroundMap(const image::Image& image, int tile_px, double clip
       }
       SampleList list(&samples);
       valid[j * nx_ + i] = ClippedStats(list, clip_sigma, level, noise);
+      latent_sigma_[j * nx_ + i] = *noise;
+      latent_level_[j * nx_ + i] = *level;
     }
   }
   saturated_fraction_ = sampled > 0 ? static_cast<double>(saturated) / sampled : 0.0;
@@ -340,6 +365,7 @@ BackgroundMap::BackgroundMap(const image::Image& image, int tile_px, double clip
     }
   }
   for (float& n : noise_) n = std::max(n, 1e-3f);  // a zero-noise map would make every bump a star
+  SummariseNoiseModel(valid);
   std::vector<float> all = level_;
   median_level_ = MedianOf(all, all.size());
   all = noise_;

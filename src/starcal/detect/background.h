@@ -8,6 +8,8 @@
 
 namespace starcal::detect {
 
+struct ClippedGaussianFit;
+
 class BackgroundMap {
  public:
   // Estimates the maps from `image`: per tile of tile_px x tile_px, ~400 sampled pixels,
@@ -33,6 +35,16 @@ class BackgroundMap {
   double median_level_adu() const { return median_level_; }
   double median_noise_adu() const { return median_noise_; }
   double saturated_fraction() const { return saturated_fraction_; }
+  // The noise model of integer data clipped at zero or quantised (noise < 2 ADU): the
+  // censored, quantised Gaussian of detect/clipped_noise.h, fitted per tile where it applies.
+  // Its tiles' level is the expected stored value E[q], their noise sqrt(sigma^2 + 1/12).
+  // Fraction of the tiles fitted with it, and medians over all tiles of the latent Gaussian's
+  // level and sigma (ADU; plain tiles: the clipped mean and std) and of the model's fraction
+  // of background pixels stored as 0.
+  double clipped_model_tile_fraction() const { return clipped_model_tile_fraction_; }
+  double median_latent_level_adu() const { return median_latent_level_; }
+  double median_latent_sigma_adu() const { return median_latent_sigma_; }
+  double median_clipped_fraction() const { return median_clipped_fraction_; }
 
  private:
   friend class CombinedRows;
@@ -42,6 +54,10 @@ class BackgroundMap {
   double Interpolate(const std::vector<float>& grid, double x_px, double y_px) const;
   // Index i0 and weight t of coordinate v between tile centres c[i0] and c[i0 + 1].
   static void GridCoordinate(const std::vector<double>& centres, double v, int* i0, double* t);
+  // Tile `tile` takes the clipped model's level and noise (defined in clipped_noise.cc).
+  void ApplyClippedFit(const ClippedGaussianFit& fit, int tile);
+  // The medians of the noise model over the valid tiles (defined in clipped_noise.cc).
+  void SummariseNoiseModel(const std::vector<char>& valid);
 
   int width_ = 0, height_ = 0, tile_ = 0, nx_ = 0, ny_ = 0;
   std::vector<double> centre_x_, centre_y_;       // tile centres (px)
@@ -49,6 +65,10 @@ class BackgroundMap {
   std::vector<int> column_tile_;                  // per column: grid column at or left of it
   std::vector<float> column_weight_;              // per column: weight of the next grid column
   double median_level_ = 0, median_noise_ = 0, saturated_fraction_ = 0;
+  std::vector<float> latent_level_, latent_sigma_, clipped_;  // per tile, the noise model
+  std::vector<char> model_tile_;                              // per tile: clipped model used
+  double clipped_model_tile_fraction_ = 0, median_latent_level_ = 0, median_latent_sigma_ = 0;
+  double median_clipped_fraction_ = 0;
 };
 
 // Rows of level_weight * level + noise_weight * noise for increasing y, one add per pixel

@@ -7,6 +7,7 @@
 #include "starcal/core/error.h"
 #include "starcal/detect/background.h"
 #include "starcal/detect/centroid.h"
+#include "starcal/detect/classify.h"
 #include "starcal/detect/segment.h"
 
 namespace starcal::detect {
@@ -142,6 +143,10 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   summary.background_median_adu = background.median_level_adu();
   summary.noise_median_adu = background.median_noise_adu();
   summary.saturated_fraction = background.saturated_fraction();
+  summary.clipped_model_tiles = background.clipped_model_tile_fraction();
+  summary.latent_level_adu = background.median_latent_level_adu();
+  summary.latent_noise_adu = background.median_latent_sigma_adu();
+  summary.clipped_fraction = background.median_clipped_fraction();
 
   const std::vector<Component> components = FindComponents(image, background, options.threshold_sigma);
   summary.components = static_cast<int>(components.size());
@@ -252,6 +257,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     }
     Detection d;
     d.flags = flags;
+    d.peak_adu = peak_value;
     if (moment.axis_ratio > options.max_axis_ratio) d.flags |= kFlagElongated;
     d.x_px = moment.x_px;
     d.y_px = moment.y_px;
@@ -308,6 +314,8 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   for (size_t i = 0; i < detections.size(); ++i)
     if (!drop[i]) kept.push_back(detections[i]);
   std::sort(kept.begin(), kept.end(), [](const Detection& a, const Detection& b) { return a.flux > b.flux; });
+  summary.psf_fwhm_px = FramePsfFwhm(kept);
+  ClassifyStars(summary.psf_fwhm_px, &kept);
   if (options.max_stars > 0 && static_cast<int>(kept.size()) > options.max_stars) kept.resize(options.max_stars);
 
   summary.stars = static_cast<int>(kept.size());
@@ -316,6 +324,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     summary.edge += (d.flags & kFlagEdge) != 0;
     summary.blended += (d.flags & kFlagBlended) != 0;
     summary.elongated += (d.flags & kFlagElongated) != 0;
+    summary.not_star += (d.flags & kFlagNotStar) != 0;
   }
   if (summary.saturated_fraction > options.max_saturated_fraction) {
     summary.usable = false;

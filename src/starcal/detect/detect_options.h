@@ -71,12 +71,22 @@ struct DetectSummary {
   double background_median_adu = 0.0;  // median of the background map
   double noise_median_adu = 0.0;       // median of the per-pixel noise map (1 sigma)
   double saturated_fraction = 0.0;     // fraction of sampled pixels at saturation
+  // Noise model of the background (detect/clipped_noise.h): the fraction of background tiles
+  // described by a Gaussian clipped at 0 and rounded to integers (0 = plain sigma-clipped
+  // statistics everywhere), and medians over the tiles of that Gaussian's level and sigma before
+  // clipping and rounding (ADU) and of the fraction of background pixels it stores as 0.
+  double clipped_model_tiles = 0.0;
+  double latent_level_adu = 0.0;
+  double latent_noise_adu = 0.0;
+  double clipped_fraction = 0.0;
   int components = 0;                  // connected components above threshold
   int too_large = 0;                   // components over max_component_px (skipped)
   int hot_pixels = 0;                  // hot pixels and cosmic-ray hits rejected
   int low_snr = 0;                     // candidates dropped for SNR < min_snr
   int stars = 0;                       // detections returned
   int saturated = 0, edge = 0, blended = 0, elongated = 0;  // flagged among them
+  int not_star = 0;                    // flagged kFlagNotStar among them (detect/classify.h)
+  double psf_fwhm_px = 0.0;            // the frame's point-source FWHM (NaN: too few clean stars)
   bool usable = true;
   std::string reason;                  // why not usable (empty when usable)
 };

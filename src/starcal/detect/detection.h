@@ -13,6 +13,11 @@ enum DetectionFlags : uint32_t {
   kFlagBlended = 1u << 2,    // close pair / deblended
   kFlagHotPixel = 1u << 3,   // single-pixel event (hot pixel, cosmic ray)
   kFlagElongated = 1u << 4,  // trail-like shape
+  // Not shaped like the frame's point sources (detect/classify.h): its FWHM off the frame's
+  // FWHM locus, its peak-to-flux ratio outside what that PSF gives at any sub-pixel phase, or
+  // elongated. Noise clumps, extended or trailed objects; identification should prefer stars
+  // without it.
+  kFlagNotStar = 1u << 5,
 };
 
 // One measured star image, pixel coordinates per SPEC section 3 (0-based, pixel centres at
@@ -25,6 +30,9 @@ struct Detection {
   double fwhm_px = std::numeric_limits<double>::quiet_NaN();    // full width at half maximum (px)
   double sigma_px = std::numeric_limits<double>::quiet_NaN();   // 1-sigma position error per axis (px)
   uint32_t flags = kFlagNone;  // DetectionFlags
+  // Brightest pixel above the local background (ADU), for the classification; NaN when not
+  // measured (not written to detections CSVs).
+  double peak_adu = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace starcal::detect

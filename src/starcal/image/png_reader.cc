@@ -8,6 +8,7 @@
 
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/image/colour.h"
 #include "starcal/image/image_io.h"
 #include "starcal/image/reader_checks.h"
 
@@ -85,6 +86,8 @@ Image ReadPng(const std::string& path) {
   png_destroy_read_struct(&png, &info, nullptr);
 
   const int bytes_per_sample = bit_depth / 8;
+  const unsigned top_code = bit_depth == 8 ? 255u : 65535u;
+  bool all_equal = true;
   for (png_uint_32 y = 0; y < height; ++y) {
     const uint8_t* row = rows[y];
     for (png_uint_32 x = 0; x < width; ++x) {
@@ -95,12 +98,13 @@ Image ReadPng(const std::string& path) {
       if (grey) {
         image.u16_row(y)[x] = static_cast<uint16_t>(sample(0));
       } else {
-        image.f32_row(y)[x] = static_cast<float>((sample(0) + sample(1) + sample(2)) / 3.0);
+        image.f32_row(y)[x] = CombineRgb(sample(0), sample(1), sample(2), top_code, &all_equal);
       }
     }
   }
   image.metadata()["FORMAT"] = "png";
   image.metadata()["BITPIX"] = std::to_string(bit_depth);
+  if (!grey) FinishColourImage(bit_depth, all_equal, &image);
   return image;
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "starcal/core/error.h"
+#include "starcal/image/colour.h"
 #include "starcal/image/image_io.h"
 #include "starcal/image/reader_checks.h"
 
@@ -33,7 +34,7 @@ struct TiffCloser {
 
 // Copies one decoded block (strip or tile) of `block_w` x `block_h` pixels at (x0, y0).
 void CopyBlock(const std::vector<uint8_t>& block, int block_w, int block_h, int x0, int y0,
-               int bits, int samples, Image* image) {
+               int bits, int samples, Image* image, bool* all_equal) {
   const int width = image->width_px(), height = image->height_px();
   const size_t bytes_per_sample = bits / 8;
   for (int by = 0; by < block_h && y0 + by < height; ++by) {
@@ -50,7 +51,8 @@ void CopyBlock(const std::vector<uint8_t>& block, int block_w, int block_h, int 
       if (samples == 1) {
         image->u16_row(y)[x] = static_cast<uint16_t>(sample(0));
       } else {
-        image->f32_row(y)[x] = static_cast<float>((sample(0) + sample(1) + sample(2)) / 3.0);
+        image->f32_row(y)[x] = CombineRgb(static_cast<unsigned>(sample(0)), static_cast<unsigned>(sample(1)),
+                                          static_cast<unsigned>(sample(2)), bits == 8 ? 255u : 65535u, all_equal);
       }
     }
   }
@@ -92,6 +94,7 @@ Image ReadTiff(const std::string& path) {
   }
   const PixelFormat format = samples > 1 ? PixelFormat::kFloat32 : bits == 8 ? PixelFormat::kUint8 : PixelFormat::kUint16;
   Image image(static_cast<int>(width), static_cast<int>(height), format);
+  bool all_equal = true;  // colour: every pixel R = G = B so far (image/colour.h)
   if (TIFFIsTiled(tiff.get())) {
     uint32_t tile_w = 0, tile_h = 0;
     TIFFGetField(tiff.get(), TIFFTAG_TILEWIDTH, &tile_w);
@@ -106,7 +109,7 @@ Image ReadTiff(const std::string& path) {
         if (TIFFReadEncodedTile(tiff.get(), index, block.data(), block.size()) < 0) {
           throw fail("cannot decode TIFF tile (truncated or corrupt?)");
         }
-        CopyBlock(block, tile_w, tile_h, x, y, bits, samples, &image);
+        CopyBlock(block, tile_w, tile_h, x, y, bits, samples, &image, &all_equal);
       }
     }
   } else {
@@ -122,7 +125,7 @@ Image ReadTiff(const std::string& path) {
       const tmsize_t expected = static_cast<tmsize_t>(width) * rows * samples * (bits / 8);
       const tmsize_t got = TIFFReadEncodedStrip(tiff.get(), index, block.data(), expected);
       if (got < expected) throw fail("cannot decode TIFF strip " + std::to_string(index) + " (truncated or corrupt?)");
-      CopyBlock(block, width, rows, 0, y, bits, samples, &image);
+      CopyBlock(block, width, rows, 0, y, bits, samples, &image, &all_equal);
     }
   }
   image.metadata()["FORMAT"] = "tiff";
@@ -132,6 +135,7 @@ Image ReadTiff(const std::string& path) {
   AddTagText(tiff.get(), TIFFTAG_SOFTWARE, "SOFTWARE", &image);
   AddTagText(tiff.get(), TIFFTAG_MAKE, "MAKE", &image);
   AddTagText(tiff.get(), TIFFTAG_MODEL, "MODEL", &image);
+  if (samples > 1) FinishColourImage(bits, all_equal, &image);
   return image;
 }
 

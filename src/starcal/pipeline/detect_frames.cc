@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <chrono>
 #include <exception>
 #include <filesystem>
@@ -150,12 +151,17 @@ nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames) {
                         {"background_adu", s.background_median_adu},
                         {"noise_adu", s.noise_median_adu},
                         {"saturated_pixel_fraction", s.saturated_fraction},
+                        {"noise_model", {{"clipped_quantised_tiles", s.clipped_model_tiles},
+                                         {"latent_level_adu", s.latent_level_adu},
+                                         {"latent_sigma_adu", s.latent_noise_adu},
+                                         {"clipped_fraction", s.clipped_fraction}}},
                         {"components", s.components},
                         {"too_large", s.too_large},
                         {"hot_pixels_rejected", s.hot_pixels},
                         {"low_snr_dropped", s.low_snr},
                         {"flagged", {{"saturated", s.saturated}, {"edge", s.edge}, {"blended", s.blended},
-                                     {"elongated", s.elongated}}},
+                                     {"elongated", s.elongated}, {"not_star", s.not_star}}},
+                        {"psf_fwhm_px", std::isfinite(s.psf_fwhm_px) ? nlohmann::json(s.psf_fwhm_px) : nlohmann::json()},
                         {"seconds", f.seconds}};
     list.push_back(j);
   }
