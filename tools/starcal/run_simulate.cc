@@ -127,6 +127,7 @@ Command AddSimulate(CLI::App& app) {
   sub->add_option("--read-noise-e", im.read_noise_e, "Read noise (e)")->check(CLI::Range(0.0, 1e4))->capture_default_str();
   sub->add_option("--gain", im.gain_e_per_adu, "Gain (e/ADU)")->check(CLI::Range(0.01, 1e4))->capture_default_str();
   sub->add_option("--bias-adu", im.bias_adu, "Bias (ADU)")->check(CLI::Range(0.0, 60000.0))->capture_default_str();
+  sub->add_option("--bits", im.bits, "ADC depth: 16, or 8 (codes 0..255)")->check(CLI::IsMember({8, 16}))->capture_default_str();
   sub->add_option("--full-well-e", im.full_well_e, "Full well (e)")->check(CLI::Range(1.0, 1e8))->capture_default_str();
   sub->add_option("--hot-pixel-fraction", im.hot_pixel_fraction, "Fraction of hot pixels")->check(CLI::Range(0.0, 0.0099))->capture_default_str();
   sub->add_option("--hot-pixel-e-per-s", im.hot_pixel_e_per_s, "Extra dark current of hot pixels (e/s)")->capture_default_str();

@@ -281,6 +281,7 @@ Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, dou
   c.y_px = p[1];
   c.flux_adu = p[2];
   c.psf_sigma_px = p[3];
+  c.background_adu = p[4];
   const double vx = covariance(0, 0), vy = covariance(1, 1), vf = covariance(2, 2);
   c.sigma_px = std::sqrt(std::max(0.0, 0.5 * (vx + vy)));
   c.snr = vf > 0 ? p[2] / std::sqrt(vf) : 0.0;

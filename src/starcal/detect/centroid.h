@@ -24,6 +24,7 @@ struct Centroid {
   double sigma_px = 0.0;       // 1-sigma position error per axis (px), Cramer-Rao (PSF fit only)
   double snr = 0.0;            // flux / its 1-sigma error (PSF fit) or aperture SNR
   double psf_sigma_px = 0.0;   // Gaussian sigma of the PSF (fit) or second-moment width
+  double background_adu = 0.0; // local background left in the window (PSF fit only)
   double axis_ratio = 1.0;     // major / minor axis from second moments (first moment only)
   double minor_sigma_px = 0.0; // second-moment width across the minor axis (first moment only)
   int pixels = 0;              // pixels above the threshold (first moment only)

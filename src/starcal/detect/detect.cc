@@ -8,6 +8,7 @@
 #include "starcal/detect/background.h"
 #include "starcal/detect/centroid.h"
 #include "starcal/detect/classify.h"
+#include "starcal/detect/outliers.h"
 #include "starcal/detect/segment.h"
 
 namespace starcal::detect {
@@ -185,7 +186,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     BrightestNear(image, &px, &py);
     const double level = background.LevelAt(px, py), noise = background.NoiseAt(px, py);
     // Hot pixel or cosmic ray: a peak without the neighbours any PSF wider than a pixel has.
-    const double peak_value = image.at(px, py) - level;
+    double peak_value = image.at(px, py) - level;
     double neighbours = 0;
     int neighbour_count = 0;
     const int offsets[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
@@ -196,10 +197,21 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
       ++neighbour_count;
     }
     const bool saturated_peak = image.at(px, py) >= saturation - 0.5;
+    int hot_x = -1, hot_y = -1;  // a hit beside the star that outshone it (masked below)
     if (!saturated_peak && neighbour_count > 0 &&
         neighbours / neighbour_count < options.hot_pixel_neighbour_ratio * peak_value) {
-      ++summary.hot_pixels;
-      continue;
+      int star_x, star_y;
+      if (options.outlier_sigma == 0 ||
+          !StarBesideHotPixel(image, px, py, radius - 1, level, options.threshold_sigma * noise,
+                              options.hot_pixel_neighbour_ratio, &star_x, &star_y)) {
+        ++summary.hot_pixels;
+        continue;
+      }
+      hot_x = px;
+      hot_y = py;
+      px = star_x;
+      py = star_y;
+      peak_value = image.at(px, py) - level;
     }
     uint32_t flags = peak.blended ? kFlagBlended : kFlagNone;
     window.x0 = std::max(0, px - radius);
@@ -222,6 +234,10 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
           flags |= kFlagSaturated;
         }
       }
+    if (hot_x >= window.x0 && hot_x <= x1 && hot_y >= window.y0 && hot_y <= y1) {
+      window.usable[(hot_y - window.y0) * window.width + (hot_x - window.x0)] = 0;
+      flags |= kFlagOutlierMasked;
+    }
     // Deblending: pixels nearer to another peak of the same component are left out.
     if (peak.group >= 0) {
       for (size_t other = peak.group; other < peaks.size() && peaks[other].group == peak.group; ++other) {
@@ -247,7 +263,15 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
       ++summary.hot_pixels;
       continue;
     }
-    const Centroid fit = PsfFitCentroid(window, moment.x_px, moment.y_px, sigma_guess, moment.flux_adu);
+    Centroid fit = PsfFitCentroid(window, moment.x_px, moment.y_px, sigma_guess, moment.flux_adu);
+    // Hot pixels and cosmic-ray hits beside the star: masked against the fitted model, refitted.
+    for (int round = 0; round < 3 && options.outlier_sigma > 0 && fit.ok; ++round) {
+      if (MaskOutlierPixels(fit, options.outlier_sigma, options.outlier_relative, &window) == 0) break;
+      flags |= kFlagOutlierMasked;
+      const Centroid refit = PsfFitCentroid(window, fit.x_px, fit.y_px, fit.psf_sigma_px, fit.flux_adu);
+      if (!refit.ok) break;
+      fit = refit;
+    }
     // Narrower than any PSF: the fit's width, or the second moments' when the fit failed (two
     // adjacent hot pixels often defeat a round Gaussian fit).
     const double width_px = fit.ok ? fit.psf_sigma_px : moment.psf_sigma_px;
@@ -325,6 +349,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     summary.blended += (d.flags & kFlagBlended) != 0;
     summary.elongated += (d.flags & kFlagElongated) != 0;
     summary.not_star += (d.flags & kFlagNotStar) != 0;
+    summary.outlier_masked += (d.flags & kFlagOutlierMasked) != 0;
   }
   if (summary.saturated_fraction > options.max_saturated_fraction) {
     summary.usable = false;

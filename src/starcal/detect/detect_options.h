@@ -47,6 +47,11 @@ struct DetectOptions {
   // Cosmic-ray track: >= 5 pixels above the centroid threshold, axis ratio >= 3, and a
   // second-moment width across the minor axis below this (px).
   double cosmic_max_width_px = 0.3;
+  // Outliers in a star's fit window (detect/outliers.h): pixels above the fitted model by more
+  // than this many sigma and by more than outlier_relative x the model star value there are
+  // masked and the star refitted (up to 3 rounds, flagged kFlagOutlierMasked); 0 = never.
+  double outlier_sigma = 5.0;
+  double outlier_relative = 0.5;
   // Detections with a final SNR below this are dropped.
   double min_snr = 6.0;
   // Two detections closer than this (px) are both flagged kFlagBlended; 0 = 2.5 x fwhm_guess_px.
@@ -86,6 +91,7 @@ struct DetectSummary {
   int stars = 0;                       // detections returned
   int saturated = 0, edge = 0, blended = 0, elongated = 0;  // flagged among them
   int not_star = 0;                    // flagged kFlagNotStar among them (detect/classify.h)
+  int outlier_masked = 0;              // flagged kFlagOutlierMasked among them
   double psf_fwhm_px = 0.0;            // the frame's point-source FWHM (NaN: too few clean stars)
   bool usable = true;
   std::string reason;                  // why not usable (empty when usable)

@@ -18,6 +18,9 @@ enum DetectionFlags : uint32_t {
   // elongated. Noise clumps, extended or trailed objects; identification should prefer stars
   // without it.
   kFlagNotStar = 1u << 5,
+  // Pixels of the fit window that the fitted PSF could not explain (a hot pixel or cosmic-ray
+  // hit beside the star, detect/outliers.h) were masked and the star refitted without them.
+  kFlagOutlierMasked = 1u << 6,
 };
 
 // One measured star image, pixel coordinates per SPEC section 3 (0-based, pixel centres at

@@ -160,7 +160,8 @@ nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames) {
                         {"hot_pixels_rejected", s.hot_pixels},
                         {"low_snr_dropped", s.low_snr},
                         {"flagged", {{"saturated", s.saturated}, {"edge", s.edge}, {"blended", s.blended},
-                                     {"elongated", s.elongated}, {"not_star", s.not_star}}},
+                                     {"elongated", s.elongated}, {"not_star", s.not_star},
+                                     {"outlier_masked", s.outlier_masked}}},
                         {"psf_fwhm_px", std::isfinite(s.psf_fwhm_px) ? nlohmann::json(s.psf_fwhm_px) : nlohmann::json()},
                         {"seconds", f.seconds}};
     list.push_back(j);

@@ -60,6 +60,7 @@ bool ImageSeriesOptions::IsValid(std::string* error) const {
   if (!(hot_pixel_fraction >= 0 && hot_pixel_fraction < 0.01)) return fail("hot pixel fraction must be in [0, 0.01)");
   if (!NonNegative(hot_pixel_e_per_s)) return fail("hot pixel dark current must be >= 0");
   if (!NonNegative(exact_min_snr)) return fail("exact-noise minimum SNR must be >= 0");
+  if (bits != 8 && bits != 16) return fail("ADC bits must be 8 or 16");
   return true;
 }
 
@@ -94,7 +95,7 @@ image::RenderOptions FrameRenderOptions(const SimulationOptions& sim, uint64_t f
   r.hot_pixel_e_per_s = o.hot_pixel_e_per_s;
   r.hot_pixel_seed = sim.seed * 7919 + 13;  // one sensor for the whole simulation
   r.seed = frame_seed;
-  r.format = image::PixelFormat::kUint16;
+  r.format = o.bits == 8 ? image::PixelFormat::kUint8 : image::PixelFormat::kUint16;
   return r;
 }
 

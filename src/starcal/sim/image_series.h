@@ -37,6 +37,8 @@ struct ImageSeriesOptions {
   double full_well_e = 15000.0;       // pixel charge capacity (e)
   double hot_pixel_fraction = 1e-4;   // fraction of hot pixels
   double hot_pixel_e_per_s = 3000.0;  // extra dark current of a hot pixel (e/s)
+  int bits = 16;                      // ADC depth: 16, or 8 (codes 0..255, SATURATE 255; still
+                                      // written as 16-bit FITS)
   // Exact-noise detections keep the stars whose optimal SNR (flux over its bound) reaches
   // this: the detector's default min_snr, so both sets hold the stars a detector can find.
   double exact_min_snr = 6.0;
