@@ -7,6 +7,8 @@
 #include "starcal/core/error.h"
 #include "starcal/detect/background.h"
 #include "starcal/detect/centroid.h"
+#include "starcal/detect/classify.h"
+#include "starcal/detect/outliers.h"
 #include "starcal/detect/segment.h"
 
 namespace starcal::detect {
@@ -142,6 +144,10 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   summary.background_median_adu = background.median_level_adu();
   summary.noise_median_adu = background.median_noise_adu();
   summary.saturated_fraction = background.saturated_fraction();
+  summary.clipped_model_tiles = background.clipped_model_tile_fraction();
+  summary.latent_level_adu = background.median_latent_level_adu();
+  summary.latent_noise_adu = background.median_latent_sigma_adu();
+  summary.clipped_fraction = background.median_clipped_fraction();
 
   const std::vector<Component> components = FindComponents(image, background, options.threshold_sigma);
   summary.components = static_cast<int>(components.size());
@@ -180,7 +186,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     BrightestNear(image, &px, &py);
     const double level = background.LevelAt(px, py), noise = background.NoiseAt(px, py);
     // Hot pixel or cosmic ray: a peak without the neighbours any PSF wider than a pixel has.
-    const double peak_value = image.at(px, py) - level;
+    double peak_value = image.at(px, py) - level;
     double neighbours = 0;
     int neighbour_count = 0;
     const int offsets[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
@@ -191,10 +197,21 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
       ++neighbour_count;
     }
     const bool saturated_peak = image.at(px, py) >= saturation - 0.5;
+    int hot_x = -1, hot_y = -1;  // a hit beside the star that outshone it (masked below)
     if (!saturated_peak && neighbour_count > 0 &&
         neighbours / neighbour_count < options.hot_pixel_neighbour_ratio * peak_value) {
-      ++summary.hot_pixels;
-      continue;
+      int star_x, star_y;
+      if (options.outlier_sigma == 0 ||
+          !StarBesideHotPixel(image, px, py, radius - 1, level, options.threshold_sigma * noise,
+                              options.hot_pixel_neighbour_ratio, &star_x, &star_y)) {
+        ++summary.hot_pixels;
+        continue;
+      }
+      hot_x = px;
+      hot_y = py;
+      px = star_x;
+      py = star_y;
+      peak_value = image.at(px, py) - level;
     }
     uint32_t flags = peak.blended ? kFlagBlended : kFlagNone;
     window.x0 = std::max(0, px - radius);
@@ -217,6 +234,10 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
           flags |= kFlagSaturated;
         }
       }
+    if (hot_x >= window.x0 && hot_x <= x1 && hot_y >= window.y0 && hot_y <= y1) {
+      window.usable[(hot_y - window.y0) * window.width + (hot_x - window.x0)] = 0;
+      flags |= kFlagOutlierMasked;
+    }
     // Deblending: pixels nearer to another peak of the same component are left out.
     if (peak.group >= 0) {
       for (size_t other = peak.group; other < peaks.size() && peaks[other].group == peak.group; ++other) {
@@ -242,7 +263,15 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
       ++summary.hot_pixels;
       continue;
     }
-    const Centroid fit = PsfFitCentroid(window, moment.x_px, moment.y_px, sigma_guess, moment.flux_adu);
+    Centroid fit = PsfFitCentroid(window, moment.x_px, moment.y_px, sigma_guess, moment.flux_adu);
+    // Hot pixels and cosmic-ray hits beside the star: masked against the fitted model, refitted.
+    for (int round = 0; round < 3 && options.outlier_sigma > 0 && fit.ok; ++round) {
+      if (MaskOutlierPixels(fit, options.outlier_sigma, options.outlier_relative, &window) == 0) break;
+      flags |= kFlagOutlierMasked;
+      const Centroid refit = PsfFitCentroid(window, fit.x_px, fit.y_px, fit.psf_sigma_px, fit.flux_adu);
+      if (!refit.ok) break;
+      fit = refit;
+    }
     // Narrower than any PSF: the fit's width, or the second moments' when the fit failed (two
     // adjacent hot pixels often defeat a round Gaussian fit).
     const double width_px = fit.ok ? fit.psf_sigma_px : moment.psf_sigma_px;
@@ -252,6 +281,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     }
     Detection d;
     d.flags = flags;
+    d.peak_adu = peak_value;
     if (moment.axis_ratio > options.max_axis_ratio) d.flags |= kFlagElongated;
     d.x_px = moment.x_px;
     d.y_px = moment.y_px;
@@ -308,6 +338,8 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   for (size_t i = 0; i < detections.size(); ++i)
     if (!drop[i]) kept.push_back(detections[i]);
   std::sort(kept.begin(), kept.end(), [](const Detection& a, const Detection& b) { return a.flux > b.flux; });
+  summary.psf_fwhm_px = FramePsfFwhm(kept);
+  ClassifyStars(summary.psf_fwhm_px, &kept);
   if (options.max_stars > 0 && static_cast<int>(kept.size()) > options.max_stars) kept.resize(options.max_stars);
 
   summary.stars = static_cast<int>(kept.size());
@@ -316,6 +348,8 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     summary.edge += (d.flags & kFlagEdge) != 0;
     summary.blended += (d.flags & kFlagBlended) != 0;
     summary.elongated += (d.flags & kFlagElongated) != 0;
+    summary.not_star += (d.flags & kFlagNotStar) != 0;
+    summary.outlier_masked += (d.flags & kFlagOutlierMasked) != 0;
   }
   if (summary.saturated_fraction > options.max_saturated_fraction) {
     summary.usable = false;
