@@ -5,6 +5,8 @@
 #   make test-sanitize   the whole test suite built with clang, ASan + UBSan in $(SAN_BUILD), then
 #                        a short run of every libFuzzer target of the same build (what CI runs)
 #   make fuzz            the libFuzzer targets of $(SAN_BUILD), each run FUZZ_SECONDS
+#   make test-aarch64    the flight modules cross-built for aarch64 in $(AARCH64_BUILD), their
+#                        tests run under qemu-user (docs/packaging.md; what CI runs)
 BUILD ?= build
 JOBS ?= $(shell nproc)
 DEMO_OUT ?= demo-out
@@ -32,7 +34,11 @@ FUZZ_SMOKE_SECONDS ?= 5
 FUZZ_RUN = $(SAN_BUILD)/fuzz/fuzz_make_image_seeds $(SAN_BUILD)/fuzz/generated-seeds && \
   ./fuzz/run_fuzz.sh $(SAN_BUILD)/fuzz
 
-.PHONY: all deps build demo test test-sanitize fuzz bench clean
+# The aarch64 cross build (flight modules only, cmake/aarch64-linux-gnu.cmake) and its ctest arguments.
+AARCH64_BUILD ?= build-aarch64
+AARCH64_CTEST_ARGS ?=
+
+.PHONY: all deps deps-aarch64 build demo test test-sanitize test-aarch64 fuzz bench clean
 
 all: build
 
@@ -69,8 +75,21 @@ fuzz: deps $(SAN_BUILD)/CMakeCache.txt
 	cmake --build $(SAN_BUILD) -j$(JOBS) --target fuzz_all fuzz_make_image_seeds
 	$(FUZZ_RUN) $(FUZZ_SECONDS) $(FUZZ_JOBS)
 
+deps-aarch64:
+	./scripts/install-deps.sh --aarch64
+
+$(AARCH64_BUILD)/CMakeCache.txt:
+	cmake -S . -B $(AARCH64_BUILD) -DCMAKE_TOOLCHAIN_FILE=cmake/aarch64-linux-gnu.cmake -DSTARCAL_FLIGHT_ONLY=ON \
+	  -DCMAKE_BUILD_TYPE=Release $(UNITY_FLAGS)
+
+# Flight modules for aarch64 (Debian's cross compiler, arm64 libraries by multiarch), their tests
+# under qemu-aarch64 (the toolchain file's CMAKE_CROSSCOMPILING_EMULATOR).
+test-aarch64: deps-aarch64 $(AARCH64_BUILD)/CMakeCache.txt
+	cmake --build $(AARCH64_BUILD) -j$(JOBS)
+	cd $(AARCH64_BUILD) && ctest --output-on-failure -j$(JOBS) $(AARCH64_CTEST_ARGS)
+
 bench: deps build
 	./scripts/bench.sh $(BUILD)
 
 clean:
-	rm -rf $(BUILD) $(DEMO_OUT) $(SAN_BUILD)
+	rm -rf $(BUILD) $(DEMO_OUT) $(SAN_BUILD) $(AARCH64_BUILD)

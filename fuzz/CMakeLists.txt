@@ -20,7 +20,7 @@ function(starcal_fuzz_target name)
   target_compile_definitions(${name} PRIVATE ${F_DEFINES})
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
   set(STARCAL_FUZZ_TARGETS ${STARCAL_FUZZ_TARGETS} ${name} PARENT_SCOPE)
 endfunction()
 
@@ -39,7 +39,7 @@ starcal_fuzz_target(fuzz_stellarium SOURCES ${_dir}/fuzz_catalog.cc DEPS starcal
 add_custom_target(fuzz_all DEPENDS ${STARCAL_FUZZ_TARGETS})
 
 # Seed writer for the image corpora (a plain program, no fuzzer runtime).
-add_executable(fuzz_make_image_seeds ${_dir}/make_image_seeds.cc ${CMAKE_SOURCE_DIR}/tests/image/write_helpers.cc)
-target_include_directories(fuzz_make_image_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests/image)
+add_executable(fuzz_make_image_seeds ${_dir}/make_image_seeds.cc ${PROJECT_SOURCE_DIR}/tests/image/write_helpers.cc)
+target_include_directories(fuzz_make_image_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests/image)
 target_link_libraries(fuzz_make_image_seeds PRIVATE PkgConfig::CFITSIO TIFF::TIFF PNG::PNG JPEG::JPEG)
-set_target_properties(fuzz_make_image_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+set_target_properties(fuzz_make_image_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)

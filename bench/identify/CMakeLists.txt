@@ -1,9 +1,9 @@
 # Lost-in-space identification: database build time/size and time per frame after detection.
 find_package(ZLIB REQUIRED)
 add_executable(bench_lost_in_space bench_lost_in_space.cc
-  ${CMAKE_SOURCE_DIR}/tests/identify/lis_sky_helper.cc)
-target_include_directories(bench_lost_in_space PRIVATE ${CMAKE_SOURCE_DIR}/tests/identify)
+  ${PROJECT_SOURCE_DIR}/tests/identify/lis_sky_helper.cc)
+target_include_directories(bench_lost_in_space PRIVATE ${PROJECT_SOURCE_DIR}/tests/identify)
 target_compile_definitions(bench_lost_in_space PRIVATE
-  STARCAL_SHARED_DIR="${STARCAL_SHARED_DIR}" STARCAL_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  STARCAL_SHARED_DIR="${STARCAL_SHARED_DIR}" STARCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(bench_lost_in_space PRIVATE starcal_identify starcal_catalog ZLIB::ZLIB
   benchmark::benchmark_main)

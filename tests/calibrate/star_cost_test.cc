@@ -1,5 +1,5 @@
 // The analytic Jacobians of the star cost against central numerical differences.
-#include "starcal/calibrate/star_cost.h"
+#include "starcal/calibrate/internal/star_cost.h"
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@ find_package(ZLIB REQUIRED)
 add_library(lis_test_support STATIC lis_sky_helper.cc lis_campaign.cc)
 target_link_libraries(lis_test_support PUBLIC starcal_identify starcal_catalog ZLIB::ZLIB)
 target_compile_definitions(lis_test_support PRIVATE STARCAL_SHARED_DIR="${STARCAL_SHARED_DIR}"
-  STARCAL_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  STARCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 starcal_test(test_identify_lis
   SOURCES lis_unit_test.cc lis_simulated_test.cc

@@ -6,7 +6,7 @@ target_compile_definitions(report_page_test PRIVATE STARCAL_TEST_PLOTLY_JS="${ST
 # /usr/bin/chromium or plotly.min.js is absent).
 if(TARGET starcal)
   add_test(NAME report_browser_test
-           COMMAND ${CMAKE_SOURCE_DIR}/scripts/report_screenshot_test.sh $<TARGET_FILE:starcal>
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/report_screenshot_test.sh $<TARGET_FILE:starcal>
                    ${CMAKE_CURRENT_BINARY_DIR}/browser_test)
   set_tests_properties(report_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
                        ENVIRONMENT "STARCAL_PLOTLY_JS=${STARCAL_PLOTLY_JS}")

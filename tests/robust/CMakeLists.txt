@@ -2,7 +2,7 @@
 # The libFuzzer targets hang off this folder too (the top-level CMakeLists adds tests/*):
 option(STARCAL_BUILD_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 if(STARCAL_BUILD_FUZZ)
-  add_subdirectory(${CMAKE_SOURCE_DIR}/fuzz ${CMAKE_BINARY_DIR}/fuzz)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/fuzz ${PROJECT_BINARY_DIR}/fuzz)
 endif()
 
 starcal_test(test_robust_cli

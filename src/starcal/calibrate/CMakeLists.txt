@@ -2,4 +2,5 @@ starcal_module(calibrate
   SOURCES star_cost.cc joint_calibration.cc joint_solver_finish.cc stepwise_calibration.cc frame_fit.cc robust_stats.cc
           accuracy.cc calibration_io.cc refraction_model.cc refraction_search.cc
           pixel_phase.cc ground_models.cc
-  DEPS starcal_camera starcal_identify starcal_core Ceres::ceres nlohmann_json::nlohmann_json fmt::fmt)
+  DEPS starcal_camera starcal_identify starcal_core nlohmann_json::nlohmann_json fmt::fmt
+  PRIVATE_DEPS Ceres::ceres)  # Ceres only in the .cc files and internal/ headers

@@ -1,6 +1,6 @@
 #include "starcal/calibrate/joint_calibration.h"
 
-#include "starcal/calibrate/joint_solver.h"
+#include "starcal/calibrate/internal/joint_solver.h"
 
 #include <ceres/ceres.h>
 
@@ -16,7 +16,7 @@
 #include <fmt/format.h>
 
 #include "starcal/calibrate/frame_fit.h"
-#include "starcal/calibrate/star_cost.h"
+#include "starcal/calibrate/internal/star_cost.h"
 #include "starcal/calibrate/refraction_search.h"
 #include "starcal/calibrate/robust_stats.h"
 #include "starcal/camera/gauge.h"

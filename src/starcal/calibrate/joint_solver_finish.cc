@@ -1,5 +1,5 @@
 // JointSolver::Finish: covariance, camera in the documented gauge, per-frame and per-star outputs.
-#include "starcal/calibrate/joint_solver.h"
+#include "starcal/calibrate/internal/joint_solver.h"
 
 namespace starcal::calibrate::internal {
 

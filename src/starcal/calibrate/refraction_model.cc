@@ -5,7 +5,8 @@
 
 #include <fmt/format.h>
 
-#include "starcal/calibrate/star_cost.h"
+#include "starcal/calibrate/internal/refracted_star_cost.h"
+#include "starcal/calibrate/internal/star_cost.h"
 
 namespace starcal::calibrate {
 

@@ -12,9 +12,8 @@
 // d' is not normalised: the camera projection X/Z does not depend on the length of d', and the
 // neglected second-order terms are below 1e-7 rad x A (< 0.01" for A ~ 60").
 // SPEC section 3: the refracted direction stays in ICRS axes, so attitudes keep their meaning.
+// Its Ceres cost function (internal to the module) is in internal/refracted_star_cost.h.
 #include <Eigen/Core>
-
-#include <ceres/ceres.h>
 
 #include <string>
 
@@ -56,24 +55,5 @@ struct RefractionEstimate {
 bool RefractedDirection(const Eigen::Vector3d& d, const Eigen::Vector3d& z, double a_rad, double b_rad,
                         Eigen::Vector3d* refracted, Eigen::Matrix3d* d_dz = nullptr,
                         Eigen::Vector3d* d_da = nullptr, Eigen::Vector3d* d_db = nullptr);
-
-// Cost of one star with refraction estimated (model and residual of star_cost.h, with the
-// catalogue direction d replaced by d'). Parameter blocks: q (4), intrinsics (3), distortion
-// (num_free; absent when num_free = 0), zenith (3, on a sphere manifold), constants [A, B] (2, rad).
-class RefractedStarCost : public ceres::CostFunction {
- public:
-  // Arguments as StarCost; direction_icrs is the unrefracted (geocentric apparent) direction.
-  RefractedStarCost(const Eigen::Vector2d& measured_mm, const Eigen::Vector3d& direction_icrs,
-                    double sigma_mm, const double* distortion_rows, int num_free);
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
-
- private:
-  Eigen::Vector2d measured_mm_;
-  Eigen::Vector3d direction_;
-  double sigma_mm_;
-  const double* rows_;
-  int num_free_ = 0;
-};
 
 }  // namespace starcal::calibrate

@@ -1,4 +1,4 @@
-#include "starcal/calibrate/star_cost.h"
+#include "starcal/calibrate/internal/star_cost.h"
 
 namespace starcal::calibrate {
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "starcal/core/error.h"
+#include "starcal/detect/internal/target_clones.h"
 
 namespace starcal::detect {
 namespace {
@@ -442,7 +443,7 @@ void CombinedRows::StartInterval(int y) {
 }
 
 namespace {
-__attribute__((target_clones("avx2", "default"))) void AddInPlace(float* a, const float* b, size_t n) {
+STARCAL_TARGET_CLONES("avx2", "default") void AddInPlace(float* a, const float* b, size_t n) {
   for (size_t i = 0; i < n; ++i) a[i] += b[i];
 }
 }  // namespace

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "starcal/detect/internal/target_clones.h"
+
 namespace starcal::detect {
 namespace {
 
@@ -70,7 +72,7 @@ struct PixelArrays {
 // h11 h20 h21 h22 h30 h31 h32 h33 h40 h41 h42 h43 h44; J^T W r in `gradient`), chi^2 with
 // `weight_in` and with this model's own weights mask / (noise^2 + star / gain), which are
 // written to `weight_out`. Compiled for AVX-512, AVX2 and the baseline (picked at run time).
-__attribute__((target_clones("avx512f", "avx2", "default"))) void AccumulatePixels(
+STARCAL_TARGET_CLONES("avx512f", "avx2", "default") void AccumulatePixels(
     int n, const PixelArrays& a, const double* weight_in, double* weight_out, double flux, double background,
     double noise2, double inv_gain, double* hessian, double* gradient, double* chi2_out, double* chi2_own_out) {
   const double *gx = a.gx.data(), *dgx = a.dgx.data(), *sgx = a.sgx.data(), *gy = a.gy.data();

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "starcal/core/error.h"
+#include "starcal/detect/internal/target_clones.h"
 
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
@@ -328,7 +329,7 @@ std::vector<Run> ThresholdRunsU16(const image::Image& image, const BackgroundMap
 // ---- float images ------------------------------------------------------------------------
 
 // Vertical 3-row sums (every column) of three float rows.
-__attribute__((target_clones("avx2", "default"))) void VerticalSum(const float* a, const float* b, const float* c,
+STARCAL_TARGET_CLONES("avx2", "default") void VerticalSum(const float* a, const float* b, const float* c,
                                                                     int width, float* vertical) {
   for (int x = 0; x < width; ++x) vertical[x] = a[x] + b[x] + c[x];
 }

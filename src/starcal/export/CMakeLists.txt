@@ -1,4 +1,5 @@
 starcal_module(export
   SOURCES polynomial2.cc opencv_export.cc fits_sip_export.cc c_header_export.cc
           temperature_table.cc
-  DEPS starcal_analysis starcal_camera starcal_core Ceres::ceres fmt::fmt nlohmann_json::nlohmann_json)
+  DEPS starcal_analysis starcal_camera starcal_core fmt::fmt nlohmann_json::nlohmann_json
+  PRIVATE_DEPS Ceres::ceres)

@@ -1,6 +1,6 @@
 # The HTML report (report.html with Plotly.js inlined). plotly.min.js is installed from the
 # npm registry by scripts/install-js-deps.sh; its path is compiled in as the default.
-set(STARCAL_PLOTLY_JS "${CMAKE_SOURCE_DIR}/third_party/js/node_modules/plotly.js-dist-min/plotly.min.js"
+set(STARCAL_PLOTLY_JS "${PROJECT_SOURCE_DIR}/third_party/js/node_modules/plotly.js-dist-min/plotly.min.js"
     CACHE FILEPATH "plotly.min.js inlined into report.html (scripts/install-js-deps.sh)")
 starcal_module(report
   SOURCES report.cc report_data.cc report_inputs.cc report_figures.cc report_maps.cc report_tables.cc
