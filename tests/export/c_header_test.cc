@@ -1,6 +1,8 @@
 // C header export: the header is compiled as C99 by gcc inside the test, run on pixels, and
-// its unit vectors compared with CameraModel::DirectionFromPixel (1e-9); the temperature
-// table against cameras built here from the linear temperature law.
+// its unit vectors compared with CameraModel::DirectionFromPixel (1e-9); also cross-compiled
+// for aarch64 (the flight computers) and run under qemu-user when both are installed
+// (scripts/install-deps.sh --aarch64); the temperature table against cameras built here from
+// the linear temperature law.
 #include "starcal/export/c_header_export.h"
 
 #include <gtest/gtest.h>
@@ -19,10 +21,16 @@
 namespace starcal::exports {
 namespace {
 
+// The compiler of the driver and the command that runs it (empty: run directly).
+struct CTarget {
+  std::string compiler = STARCAL_C_COMPILER;
+  std::string runner;
+};
+
 // Compiles header + a driver that reads "x y T" lines and prints the unit vectors; returns them.
 std::vector<Eigen::Vector3d> RunHeader(const std::string& header, const std::string& prefix,
                                        const std::vector<Eigen::Vector3d>& inputs, bool at_temperature,
-                                       const std::string& name) {
+                                       const std::string& name, const CTarget& target = CTarget()) {
   const std::string dir = ::testing::TempDir() + "/starcal_c_header_" + name;
   MakeDirectories(dir);
   WriteFileAtomic(dir + "/camera.h", header);
@@ -37,13 +45,14 @@ std::vector<Eigen::Vector3d> RunHeader(const std::string& header, const std::str
   in.precision(17);
   for (const auto& v : inputs) in << v.x() << " " << v.y() << " " << v.z() << "\n";
   WriteFileAtomic(dir + "/in.txt", in.str());
-  const std::string compile = std::string(STARCAL_C_COMPILER) + " -std=c99 -pedantic -Wall -Wextra -Werror -O2 -o " +
+  const std::string compile = target.compiler + " -std=c99 -pedantic -Wall -Wextra -Werror -O2 -o " +
                               dir + "/driver " + dir + "/driver.c -lm 2> " + dir + "/compile.log";
   if (std::system(compile.c_str()) != 0) {
     ADD_FAILURE() << "gcc failed: " << ReadFile(dir + "/compile.log");
     return {};
   }
-  EXPECT_EQ(std::system((dir + "/driver < " + dir + "/in.txt > " + dir + "/out.txt").c_str()), 0);
+  const std::string run = (target.runner.empty() ? "" : target.runner + " ") + dir + "/driver";
+  EXPECT_EQ(std::system((run + " < " + dir + "/in.txt > " + dir + "/out.txt").c_str()), 0);
   std::istringstream out(ReadFile(dir + "/out.txt"));
   std::vector<Eigen::Vector3d> dirs;
   double a, b, c;
@@ -59,12 +68,12 @@ std::vector<Eigen::Vector3d> PixelsAt(const camera::SensorGeometry& sensor, doub
   return inputs;
 }
 
-void ExpectMatches(const camera::CameraModel& model, const std::string& name) {
+void ExpectMatches(const camera::CameraModel& model, const std::string& name, const CTarget& target = CTarget()) {
   CHeaderOptions options;
   options.prefix = "ogvt";
   const std::string header = CHeader(model, nullptr, options);
   const auto inputs = PixelsAt(model.sensor, 0.0);
-  const auto dirs = RunHeader(header, "ogvt", inputs, false, name);
+  const auto dirs = RunHeader(header, "ogvt", inputs, false, name, target);
   ASSERT_EQ(dirs.size(), inputs.size());
   double worst = 0;
   for (size_t k = 0; k < inputs.size(); ++k)
@@ -77,6 +86,15 @@ TEST(CHeaderExport, CompiledHeaderMatchesTheModel) {
   ExpectMatches(testing::OgvtPolynomial(5, 3, 3.0), "polynomial5");
   ExpectMatches(testing::OgvtBrownConrady(), "brown_conrady");
   ExpectMatches(camera::CameraModel::Pinhole(testing::OgvtSensor(), 125.0, Eigen::Vector2d(0.01, 0.02)), "pinhole");
+}
+
+// The same header built by Debian's aarch64 cross compiler and run under qemu-aarch64.
+TEST(CHeaderExport, CompiledHeaderMatchesTheModelOnAarch64) {
+  const CTarget aarch64{STARCAL_AARCH64_C_COMPILER, STARCAL_AARCH64_EMULATOR};
+  if (aarch64.compiler.empty() || aarch64.runner.empty())
+    GTEST_SKIP() << "aarch64-linux-gnu-gcc or qemu-aarch64 absent (scripts/install-deps.sh --aarch64)";
+  ExpectMatches(testing::OgvtPolynomial(5, 3, 3.0), "polynomial5_aarch64", aarch64);
+  ExpectMatches(testing::OgvtBrownConrady(), "brown_conrady_aarch64", aarch64);
 }
 
 TEST(CHeaderExport, TemperatureIndexedModelFromCalibrationJson) {
