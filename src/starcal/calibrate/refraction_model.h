@@ -3,8 +3,6 @@
 // estimated. The law itself, its evaluation and the estimate's values: calibration/refraction.h.
 #include <Eigen/Core>
 
-#include <ceres/ceres.h>
-
 #include <string>
 
 #include "starcal/calibration/refraction.h"
@@ -25,25 +23,6 @@ struct RefractionFitOptions {
   double min_elevation_deg = 5.0;  // search: every used star must lie above this elevation
   int search_points = 6000;     // search: candidate zeniths on the sphere
   bool IsValid(std::string* error) const;
-};
-
-// Cost of one star with refraction estimated (model and residual of star_cost.h, with the
-// catalogue direction d replaced by d'). Parameter blocks: q (4), intrinsics (3), distortion
-// (num_free; absent when num_free = 0), zenith (3, on a sphere manifold), constants [A, B] (2, rad).
-class RefractedStarCost : public ceres::CostFunction {
- public:
-  // Arguments as StarCost; direction_icrs is the unrefracted (geocentric apparent) direction.
-  RefractedStarCost(const Eigen::Vector2d& measured_mm, const Eigen::Vector3d& direction_icrs,
-                    double sigma_mm, const double* distortion_rows, int num_free);
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override;
-
- private:
-  Eigen::Vector2d measured_mm_;
-  Eigen::Vector3d direction_;
-  double sigma_mm_;
-  const double* rows_;
-  int num_free_ = 0;
 };
 
 }  // namespace starcal::calibrate

@@ -5,6 +5,7 @@
 
 #include "starcal/core/error.h"
 #include "starcal/detect/clipped_noise.h"
+#include "starcal/detect/internal/target_clones.h"
 
 namespace starcal::detect {
 namespace {
@@ -468,7 +469,7 @@ void CombinedRows::StartInterval(int y) {
 }
 
 namespace {
-__attribute__((target_clones("avx2", "default"))) void AddInPlace(float* a, const float* b, size_t n) {
+STARCAL_TARGET_CLONES("avx2", "default") void AddInPlace(float* a, const float* b, size_t n) {
   for (size_t i = 0; i < n; ++i) a[i] += b[i];
 }
 }  // namespace
