@@ -2,6 +2,7 @@
 // real tetra3 frames, and on corrupted copies.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -76,15 +77,27 @@ TEST(ReadFits, BadFiles) {
   const std::string header_only = Dir() + "/header_only.fits";
   testing::TruncateCopy(good, header_only, 400);
   ExpectInputError(header_only);
-  const std::string nan = Dir() + "/nan.fits";
-  testing::WriteTestFits(nan, -32, 0, 1, 8, 8, false, std::numeric_limits<float>::quiet_NaN());
-  ExpectInputError(nan, "non-finite");
   const std::string inf = Dir() + "/inf.fits";
   testing::WriteTestFits(inf, -64, 0, 1, 8, 8, false, std::numeric_limits<float>::infinity());
-  ExpectInputError(inf, "non-finite");
+  ExpectInputError(inf, "infinite pixel value at (x=0, y=0)");
   const std::string garbage = Dir() + "/garbage.fits";
   testing::WriteBytes(garbage, "SIMPLE  = this is not a FITS header at all");
   ExpectInputError(garbage);
+}
+
+// A NaN is FITS's blank pixel: it is masked (set to the median of the other pixels), not an error.
+TEST(ReadFits, BlankNaNPixelIsMaskedWithTheMedian) {
+  const std::string nan = Dir() + "/nan.fits";
+  testing::WriteTestFits(nan, -32, 0, 1, 8, 8, false, std::numeric_limits<float>::quiet_NaN());
+  const Image image = ReadImage(nan);
+  std::vector<double> others;
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x)
+      if (x != 0 || y != 0) others.push_back(Pattern(x, y, 200));
+  std::sort(others.begin(), others.end());  // 63 values: the median is the 32nd
+  EXPECT_EQ(image.at(0, 0), others[31]);
+  EXPECT_EQ(image.MetadataText("MASKED_PIXELS").value(), "1");
+  EXPECT_EQ(image.at(3, 5), Pattern(3, 5, 200));
 }
 
 TEST(WriteFits16, RoundTripKeepsPixelsAndKeywords) {

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <map>
 
+#include "starcal/analysis/distortion_maps.h"
 #include "starcal/astrometry/utc_time.h"
 #include "starcal/core/error.h"
 
@@ -13,15 +14,37 @@ namespace {
 analysis::FillGrid ParseGrid(const std::string& text) {
   analysis::FillGrid g;
   char x = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d", &g.cols, &x, &g.rows) != 3 || (x != 'x' && x != 'X'))
+  int used = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%n", &g.cols, &x, &g.rows, &used) != 3 || (x != 'x' && x != 'X') ||
+      used != static_cast<int>(text.size()))
     throw OptionsError("--grid must look like 20x20, not '" + text + "'");
+  if (g.cols < 1 || g.rows < 1 || g.cols > 1000 || g.rows > 1000)
+    throw OptionsError("--grid " + text + ": columns and rows must be in [1, 1000]");
   return g;
+}
+
+// CLI11 validators: checked while the command line is parsed, before any work (exit code 2).
+std::string CheckGrid(const std::string& text) {
+  try {
+    ParseGrid(text);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+std::string CheckDesignGrid(const std::string& path) {
+  try {
+    analysis::ReadDesignGrid(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace
 
 void AddAnalysisArgs(CLI::App* sub, AnalysisArgs* a) {
-  sub->add_option("--grid", a->grid, "Field-fill grid, COLSxROWS")->capture_default_str();
+  sub->add_option("--grid", a->grid, "Field-fill grid, COLSxROWS")->check(CheckGrid)->capture_default_str();
   sub->add_option("--target-kf", a->target_kf, "Field fill the frame selection must reach")
       ->check(CLI::Range(0.01, 1.0))->capture_default_str();
   sub->add_option("--min-points", a->min_points, "Identified stars the frame selection must hold")
@@ -33,7 +56,7 @@ void AddAnalysisArgs(CLI::App* sub, AnalysisArgs* a) {
   sub->add_option("--class-min-stars", a->class_min_stars, "Classes with fewer used stars are skipped")
       ->check(CLI::Range(1, 100000000))->capture_default_str();
   sub->add_option("--classes", a->classes, "Spectral classes analysed")->capture_default_str();
-  sub->add_option("--design-grid", a->design_grid, "Design distortion CSV x_px,y_px,dx_um,dy_um");
+  sub->add_option("--design-grid", a->design_grid, "Design distortion CSV x_px,y_px,dx_um,dy_um")->check(CheckDesignGrid);
   sub->add_option("--colour-max-p", a->colour_max_p,
                   "Colour term (per spectral class) enters the model when the chi-square test's p is below this")
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -9,8 +10,44 @@
 #include <fmt/format.h>
 
 #include "starcal/core/atomic_file.h"
+#include "starcal/core/error.h"
+#include "starcal/core/input_file.h"
+#include "starcal/sim/simulator.h"
 
 namespace starcal::cli {
+
+namespace {
+series::ManifestOptions g_manifest_options;  // one command runs per process
+}  // namespace
+
+void AddLenientFlag(CLI::App* sub) {
+  sub->add_flag("--lenient", g_manifest_options.lenient,
+                "Unknown manifest keys are warnings, not errors (keys that conflict stay errors)");
+}
+
+series::Manifest ReadManifestForCommand(const std::string& path) {
+  series::Manifest m = series::ReadManifest(path, g_manifest_options);
+  for (const std::string& w : m.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  return m;
+}
+
+std::string CheckReadableFile(const std::string& path) {
+  try {
+    CheckInputFile(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string CheckTruthFile(const std::string& path) {
+  try {
+    sim::ReadTruth(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 ProgressPrinter::ProgressPrinter(std::string label, bool quiet)
     : label_(std::move(label)), quiet_(quiet), tty_(::isatty(STDERR_FILENO) != 0) {}
@@ -56,7 +93,7 @@ catalog::Catalog LoadCatalogFor(const series::Manifest& manifest, bool quiet) {
   o.join_path = manifest.catalog.join_path;
   o.max_magnitude = manifest.catalog.max_magnitude;
   catalog::Catalog cat = catalog::Catalog::Load(o);
-  if (!quiet) std::fprintf(stderr, "catalogue: %s\n", cat.description().c_str());
+  if (!quiet) std::printf("catalogue: %s\n", cat.description().c_str());
   return cat;
 }
 
@@ -64,6 +101,18 @@ void WriteFrameTables(const std::string& out_dir, const std::vector<calibrate::F
                       const calibrate::CalibrationResult* result, const std::vector<int>& frame_of_report) {
   WriteFileAtomic(out_dir + "/frames.csv", calibrate::FramesCsv(reports));
   WriteFileAtomic(out_dir + "/stars.csv", calibrate::StarsCsv(reports, result, frame_of_report));
+}
+
+void RequireIdentifiedFrame(const std::vector<calibrate::FrameReport>& reports, const std::string& manifest_path) {
+  if (reports.empty() || std::any_of(reports.begin(), reports.end(), [](const auto& r) { return r.status == "ok"; }))
+    return;
+  const bool unreadable = std::all_of(reports.begin(), reports.end(), [](const auto& r) { return r.status == "unreadable"; });
+  const auto& first = reports.front();
+  const std::string why = fmt::format("no frame {} ({} frames; first: frame {}: {}: {})",
+                                      unreadable ? "could be read" : "could be identified", reports.size(),
+                                      first.frame_id, first.status, first.reason);
+  if (unreadable) throw InputError(manifest_path, why);
+  throw NothingIdentifiedError(manifest_path + ": " + why);
 }
 
 std::string IdentificationSummary(const std::vector<calibrate::FrameReport>& reports) {

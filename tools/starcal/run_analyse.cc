@@ -31,7 +31,7 @@ struct AnalyseArgs {
 };
 
 int RunAnalyse(const AnalyseArgs& a) {
-  const series::Manifest m = series::ReadManifest(a.manifest);
+  const series::Manifest m = ReadManifestForCommand(a.manifest);
   const analysis::AnalysisOptions ao = MakeAnalysisOptions(a.analysis, a.degree);
 
   const catalog::Catalog cat = LoadCatalogFor(m, a.id.quiet);
@@ -96,7 +96,7 @@ Command AddAnalyse(CLI::App& app) {
   sub->add_option("--out", a->out, "Output folder")->required();
   sub->add_option("--distortion-degree", a->degree, "Degree of the distortion polynomials")->check(CLI::Range(1, 8))->capture_default_str();
   AddAnalysisArgs(sub, &a->analysis);
-  sub->add_option("--truth", a->truth, "truth.json of a simulation: checks the temperature model")->check(CLI::ExistingFile);
+  sub->add_option("--truth", a->truth, "truth.json of a simulation: checks the temperature model")->check(CheckTruthFile);
   AddIdentifyArgs(sub, &a->id);
   return {sub, [a]() { return RunAnalyse(*a); }};
 }

@@ -74,7 +74,7 @@ void AddCalibrateArgs(CLI::App* sub, CalibrateArgs* a) {
   sub->add_option("--pixel-phase", a->pixel_phase,
                   "Joint fit: estimate the centroids' pixel-phase (S-curve) bias with this many harmonics per axis")
       ->check(CLI::Range(0, 8))->capture_default_str();
-  sub->add_option("--truth", a->truth, "truth.json of a simulation: writes accuracy.json")->check(CLI::ExistingFile);
+  sub->add_option("--truth", a->truth, "truth.json of a simulation: writes accuracy.json")->check(CheckTruthFile);
   AddIdentifyArgs(sub, &a->id);
 }
 
@@ -108,7 +108,8 @@ void RunAndWriteHoldout(const std::vector<calibrate::CalibrationFrame>& frames, 
 }
 
 int RunCalibration(const CalibrateArgs& a, bool full_run) {
-  const series::Manifest m = series::ReadManifest(a.manifest);
+  if (full_run) report::FindPlotlyJs("");  // report.html needs Plotly.js: checked before the work
+  const series::Manifest m = ReadManifestForCommand(a.manifest);
   const catalog::Catalog cat = LoadCatalogFor(m, a.id.quiet);
   ProgressPrinter progress("identify", a.id.quiet);
   // `run` resumes: per-frame identification results cached in <out>/.partial (pipeline/resume.h).
@@ -124,6 +125,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
                                                                   std::ref(progress))
                               : pipeline::IdentifyFrames(m, cat, MakeIdentifyOptions(a.id), std::ref(progress));
   if (!a.id.quiet) std::fprintf(stderr, "%s\n", IdentificationSummary(reports).c_str());
+  RequireIdentifiedFrame(reports, m.path);
   for (const auto& r : reports)
     if (r.status != "ok") std::fprintf(stderr, "skipped frame %s: %s\n", r.frame_id.c_str(), r.reason.c_str());
   std::vector<int> frame_of_report;
@@ -291,14 +293,14 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   }
   if (a.holdout) RunAndWriteHoldout(frames, calibrator, a.out, m.camera.pixel_pitch_um);
   if (resume) pipeline::RemoveResumeCache(*resume);
-  if (full_run) {  // the report; a missing Plotly.js is a warning for `run`
+  if (full_run) {  // the report
     try {
       const report::ReportSummary s = report::WriteReport(a.out, report::ReportOptions{});
       std::printf("report: %s (%d figures, %.1f MB; %zu notes)\n", s.path.c_str(), s.figures, s.bytes / 1e6,
                   s.notes.size());
       for (const auto& note : s.notes) std::printf("  report note: %s\n", note.c_str());
-    } catch (const Error& e) {
-      std::fprintf(stderr, "warning: no report.html: %s\n", e.what());
+    } catch (const Error& e) {  // `run` promises report.html: without it the command failed
+      throw Error(std::string("report.html not written: ") + e.what());
     }
   }
   return 0;
@@ -334,7 +336,7 @@ Command AddAttitude(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   sub->add_option("manifest", a->manifest, "Series manifest (JSON)")->required();
-  sub->add_option("--calibration", a->calibration, "calibration.json")->required()->check(CLI::ExistingFile);
+  sub->add_option("--calibration", a->calibration, "calibration.json")->required()->check(CheckReadableFile);
   sub->add_option("--out", a->out, "Output folder")->required();
   sub->add_option("--ground-models", a->ground_models,
                   "calibration: apply the calibration's estimated refraction and pixel-phase correction "
@@ -347,7 +349,7 @@ Command AddAttitude(CLI::App& app) {
       ->check(CLI::Range(0.0, 10.0))->capture_default_str();
   AddIdentifyArgs(sub, &a->id);
   Runner run = [a]() {
-    const series::Manifest m = series::ReadManifest(a->manifest);
+    const series::Manifest m = ReadManifestForCommand(a->manifest);
     const nlohmann::json cj = ReadJsonFile(a->calibration);
     const camera::CameraModel cam = camera::CameraModelFromJson(cj, a->calibration);
     if (cam.sensor.width_px != m.camera.width_px || cam.sensor.height_px != m.camera.height_px)
@@ -363,6 +365,7 @@ Command AddAttitude(CLI::App& app) {
     io.guided.fit_focal_length = false;
     ProgressPrinter progress("attitude", a->id.quiet);
     auto reports = pipeline::IdentifyFrames(m, cat, io, std::ref(progress));
+    RequireIdentifiedFrame(reports, m.path);
     std::vector<int> frame_of_report;
     auto frames = pipeline::CalibrationFrames(reports, &frame_of_report);
     for (auto& frame : frames) calibrate::ApplyGroundModels(ground, &frame);

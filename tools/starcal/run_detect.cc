@@ -1,4 +1,5 @@
 // starcal detect: find and centroid the stars of every image frame of a manifest, in parallel.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -41,7 +42,7 @@ Command AddDetect(CLI::App& app) {
       ->check(CLI::Range(0, 1000000))->capture_default_str();
   sub->add_flag("--quiet", a->quiet, "No progress output");
   Runner run = [a]() {
-    const series::Manifest m = series::ReadManifest(a->manifest);
+    const series::Manifest m = ReadManifestForCommand(a->manifest);
     pipeline::DetectFramesOptions o;
     o.num_threads = a->threads;
     o.detect.centroid = a->centroid == "psf"        ? detect::CentroidMethod::kPsfFit
@@ -67,17 +68,22 @@ Command AddDetect(CLI::App& app) {
     summary["provenance"] = Provenance(CommandLine(), options, &m);
     const series::Manifest detected = pipeline::DetectedManifest(m, frames);
     const std::string abs_out = std::filesystem::absolute(a->out).lexically_normal().string();
-    if (!detected.frames.empty()) {
-      summary["manifest"] = abs_out + "/manifest.json";
-      WriteFileAtomic(a->out + "/manifest.json", series::ManifestToJson(detected, abs_out).dump(2) + "\n");
+    if (detected.frames.empty()) {  // nothing is written; one line: the first frame's reason
+      const auto& first = frames.front();
+      const bool all_unreadable = std::all_of(frames.begin(), frames.end(), [](const auto& f) { return f.status == "unreadable"; });
+      const std::string why = fmt::format("no usable frame ({} of {} unreadable; first: frame {}: {})",
+                                          summary["frames_unreadable"].get<int>(), frames.size(), first.frame_id, first.reason);
+      if (all_unreadable) throw InputError(m.path, why);
+      throw NothingIdentifiedError(m.path + ": " + why);
     }
-    WriteFileAtomic(a->out + "/detect.json", summary.dump(2) + "\n");
     for (const auto& f : frames)
       if (f.status != "ok") std::fprintf(stderr, "skipped frame %s (%s): %s\n", f.frame_id.c_str(), f.status.c_str(), f.reason.c_str());
+    summary["manifest"] = abs_out + "/manifest.json";
+    WriteFileAtomic(a->out + "/manifest.json", series::ManifestToJson(detected, abs_out).dump(2) + "\n");
+    WriteFileAtomic(a->out + "/detect.json", summary.dump(2) + "\n");
     std::printf("detected %d of %zu frames (%d unusable, %d unreadable), %.1f stars per frame -> %s/manifest.json\n",
                 summary["frames_ok"].get<int>(), frames.size(), summary["frames_unusable"].get<int>(),
                 summary["frames_unreadable"].get<int>(), summary["stars_per_ok_frame"].get<double>(), a->out.c_str());
-    if (detected.frames.empty()) throw Error("detect: no usable frame in " + m.path + " (see " + a->out + "/detect.json)");
     return 0;
   };
   return {sub, run};

@@ -47,10 +47,11 @@ Command AddIdentify(CLI::App& app) {
   sub->add_option("--out", a->out, "Output folder")->required();
   AddIdentifyArgs(sub, &a->id);
   Runner run = [a]() {
-    const series::Manifest m = series::ReadManifest(a->manifest);
+    const series::Manifest m = ReadManifestForCommand(a->manifest);
     const catalog::Catalog cat = LoadCatalogFor(m, a->id.quiet);
     ProgressPrinter progress("identify", a->id.quiet);
     const auto reports = pipeline::IdentifyFrames(m, cat, MakeIdentifyOptions(a->id), std::ref(progress));
+    RequireIdentifiedFrame(reports, m.path);
     MakeDirectories(a->out);
     WriteFrameTables(a->out, reports, nullptr, {});
     nlohmann::json summary = {{"summary", IdentificationSummary(reports)},

@@ -196,7 +196,7 @@ Command AddSimulate(CLI::App& app) {
     std::string why;
     if (!o.IsValid(&why)) throw OptionsError("simulate: " + why);
     const catalog::Catalog cat = catalog::Catalog::Load(co);
-    std::fprintf(stderr, "catalogue: %s\n", cat.description().c_str());
+    std::printf("catalogue: %s\n", cat.description().c_str());
     const auto frames = sim::SimulateSeries(o, cat, co, a->out);
     WriteFileAtomic(a->out + "/design_distortion.csv", DesignGridCsv(sim::TrueCamera(o)));  // the lens at the reference temperature
     size_t stars = 0;

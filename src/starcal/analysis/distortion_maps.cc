@@ -197,22 +197,29 @@ Eigen::Vector2d DistortionFocalFixedUm(const camera::CameraModel& camera, double
   return ((fixed_focal_mm / camera.focal_length_mm) * (rel + d) - rel) * 1e3;
 }
 
-DesignComparison CompareWithDesign(const camera::CameraModel& camera, const std::string& path) {
+std::vector<DesignPoint> ReadDesignGrid(const std::string& path, const camera::SensorGeometry* sensor) {
   const CsvTable t = CsvTable::Read(path);
   const size_t cx = t.Column("x_px"), cy = t.Column("y_px"), cdx = t.Column("dx_um"), cdy = t.Column("dy_um");
   if (t.num_rows() < 12) throw InputError(path, fmt::format("{} grid points; at least 12 needed", t.num_rows()));
-  const auto& s = camera.sensor;
-  DesignComparison dc;
+  std::vector<DesignPoint> points;
   for (size_t r = 0; r < t.num_rows(); ++r) {
     DesignPoint p;
     p.px = {t.Number(r, cx), t.Number(r, cy)};
     p.design_um = {t.Number(r, cdx), t.Number(r, cdy)};
-    if (p.px.x() < -0.5 || p.px.y() < -0.5 || p.px.x() > s.width_px - 0.5 || p.px.y() > s.height_px - 0.5)
+    if (sensor && (p.px.x() < -0.5 || p.px.y() < -0.5 || p.px.x() > sensor->width_px - 0.5 ||
+                   p.px.y() > sensor->height_px - 0.5))
       throw InputError(path, fmt::format("line {}: point ({}, {}) px is off the {} x {} sensor", t.LineOf(r),
-                                         p.px.x(), p.px.y(), s.width_px, s.height_px));
-    p.calibrated_um = DistortionUm(camera, p.px);
-    dc.points.push_back(p);
+                                         p.px.x(), p.px.y(), sensor->width_px, sensor->height_px));
+    points.push_back(p);
   }
+  return points;
+}
+
+DesignComparison CompareWithDesign(const camera::CameraModel& camera, const std::string& path) {
+  const auto& s = camera.sensor;
+  DesignComparison dc;
+  dc.points = ReadDesignGrid(path, &s);
+  for (DesignPoint& p : dc.points) p.calibrated_um = DistortionUm(camera, p.px);
   // Gauge fields g0..g5 in (s, t) = (u, v) / R, see camera/gauge.h.
   const double radius = s.NormalisationRadiusMm();
   const int n = static_cast<int>(dc.points.size());

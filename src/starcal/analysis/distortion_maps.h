@@ -113,4 +113,10 @@ struct DesignComparison {
 // sensor, fewer than 12 points).
 DesignComparison CompareWithDesign(const camera::CameraModel& camera, const std::string& design_csv_path);
 
+// The points of a design grid CSV (px and design_um set), checked as CompareWithDesign checks
+// them (columns, numbers, >= 12 points; the sensor bounds too when `sensor` is given). Commands
+// call it while validating their options, before any work.
+std::vector<DesignPoint> ReadDesignGrid(const std::string& design_csv_path,
+                                        const camera::SensorGeometry* sensor = nullptr);
+
 }  // namespace starcal::analysis

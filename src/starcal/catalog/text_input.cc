@@ -2,12 +2,14 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
 
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/input_file.h"
 
 namespace starcal::catalog {
 
@@ -20,7 +22,7 @@ bool IsGzip(const std::string& bytes) {
 
 std::string Gunzip(const std::string& path, const std::string& compressed) {
   std::string out;
-  out.reserve(compressed.size() * 4);
+  out.reserve(std::min(compressed.size() * 4, kMaxInputFileBytes));
   z_stream stream;
   std::memset(&stream, 0, sizeof stream);
   // 16 + MAX_WBITS: expect a gzip header and trailer.
@@ -36,6 +38,11 @@ std::string Gunzip(const std::string& path, const std::string& compressed) {
     stream.avail_out = sizeof buffer;
     status = inflate(&stream, Z_NO_FLUSH);
     out.append(buffer, sizeof buffer - stream.avail_out);
+    if (out.size() > kMaxInputFileBytes) {  // a gzip bomb, or a catalogue far beyond any real one
+      inflateEnd(&stream);
+      throw InputError(path, "inflates to more than " + ByteCountText(kMaxInputFileBytes) +
+                                 ", the limit for an input file");
+    }
     if (status == Z_STREAM_END) {
       // Another gzip member may follow (concatenated files).
       if (stream.avail_in > 0 && stream.avail_in >= 2 && stream.next_in[0] == 0x1f &&
@@ -158,6 +165,7 @@ void CheckMalformedFraction(const std::string& path, const MalformedLines& malfo
 namespace starcal::catalog {
 
 std::string ReadFirstLine(const std::string& path, size_t max_length) {
+  CheckInputFile(path);
   gzFile file = gzopen(path.c_str(), "rb");
   if (file == nullptr) throw InputError(path, "cannot open file");
   std::string line(max_length + 1, '\0');

@@ -8,11 +8,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 
 #include "starcal/core/error.h"
+#include "starcal/core/input_file.h"
 
 namespace starcal {
 
@@ -44,15 +44,7 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   }
 }
 
-std::string ReadFile(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a folder, not a file");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+std::string ReadFile(const std::string& path) { return ReadFileUpTo(path, kMaxInputFileBytes); }
 
 void MakeDirectories(const std::string& path) {
   std::error_code ec;
@@ -61,6 +53,7 @@ void MakeDirectories(const std::string& path) {
 }
 
 std::string FileChecksum(const std::string& path) {
+  CheckInputFile(path);
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(path, "cannot open file");
   uint64_t h = 1469598103934665603ull;

@@ -2,11 +2,11 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
 
+#include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
 
 namespace starcal {
@@ -39,7 +39,9 @@ std::vector<std::string> SplitFields(const std::string& line) {
 CsvTable CsvTable::Parse(const std::string& text, const std::string& source) {
   CsvTable t;
   t.source_ = source;
-  std::istringstream in(text);
+  // A UTF-8 byte order mark (spreadsheets write one) is not part of the first column's name.
+  const bool bom = text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0;
+  std::istringstream in(bom ? text.substr(3) : text);
   std::string line;
   size_t line_no = 0;
   bool have_header = false;
@@ -68,11 +70,7 @@ CsvTable CsvTable::Parse(const std::string& text, const std::string& source) {
 }
 
 CsvTable CsvTable::Read(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(path, "cannot open file");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return Parse(ss.str(), path);
+  return Parse(ReadFile(path), path);
 }
 
 size_t CsvTable::Column(const std::string& name) const {

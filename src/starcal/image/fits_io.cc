@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/input_file.h"
 #include "starcal/image/image_io.h"
 #include "starcal/image/reader_checks.h"
 
@@ -79,6 +81,7 @@ bool IsFitsKeyword(const std::string& key) {
 }  // namespace
 
 Image ReadFits(const std::string& path) {
+  CheckInputFile(path);
   FitsCloser closer;
   int status = 0;
   // fits_open_diskfile: the name is a plain path (no CFITSIO extended-filename syntax).
@@ -106,7 +109,7 @@ Image ReadFits(const std::string& path) {
     if (naxis > 3 || (naxis == 3 && naxes[2] != 1)) {
       throw InputError(path, "FITS data cube (NAXIS = " + std::to_string(naxis) + ") is not supported");
     }
-    internal::CheckImageSize(path, naxes[0], naxes[1]);
+    internal::CheckImageSize(path, naxes[0], naxes[1], PixelFormat::kFloat32);  // the larger storage
     {  // the data must fit in the file (FITS data are never compressed in an image HDU)
       LONGLONG header_start = 0, data_start = 0, data_end = 0;
       fits_get_hduaddrll(closer.file, &header_start, &data_start, &data_end, &status);
@@ -146,7 +149,7 @@ Image ReadFits(const std::string& path) {
       fits_read_pix(closer.file, TFLOAT, first_pixel, n, nullptr, image.f32_row(0), &any_null, &status);
     }
     if (status != 0) throw InputError(path, "cannot read FITS pixels (truncated or corrupt?): " + FitsStatusText(status));
-    internal::CheckFinite(path, image);
+    internal::MaskBlankPixels(path, &image);
     image.metadata()["FORMAT"] = "fits";
     image.metadata()["BITPIX"] = std::to_string(bitpix);
     return image;

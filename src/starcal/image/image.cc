@@ -8,6 +8,7 @@
 #include <sys/mman.h>
 
 #include "starcal/core/error.h"
+#include "starcal/image/image_budget.h"
 
 namespace starcal::image {
 
@@ -42,6 +43,20 @@ const char* PixelFormatName(PixelFormat format) {
   return "unknown";
 }
 
+void CheckImageBudget(const std::string& source, long long width_px, long long height_px,
+                      long long bytes_per_pixel) {
+  const std::string size = std::to_string(width_px) + " x " + std::to_string(height_px) + " px";
+  if (width_px <= 0 || height_px <= 0) throw InputError(source, "zero-size image (" + size + ")");
+  // Compared without overflow: each side is at most kMaxImagePixels when the product is.
+  if (width_px > kMaxImagePixels || height_px > kMaxImagePixels || width_px * height_px > kMaxImagePixels)
+    throw InputError(source, "image of " + size + " is larger than the " + std::to_string(kMaxImagePixels >> 20) +
+                                 " Mpx starcal reads (memory budget of one image)");
+  const long long bytes = width_px * height_px * bytes_per_pixel;
+  if (bytes > kMaxImageBytes)
+    throw InputError(source, "image of " + size + " needs " + std::to_string(bytes >> 20) + " MiB to decode, more than the " +
+                                 std::to_string(kMaxImageBytes >> 20) + " MiB budget of one image");
+}
+
 Image::Image(int width_px, int height_px, PixelFormat format)
     : width_px_(width_px), height_px_(height_px), format_(format) {
   if (width_px <= 0 || height_px <= 0) {
@@ -49,6 +64,9 @@ Image::Image(int width_px, int height_px, PixelFormat format)
                        std::to_string(height_px));
   }
   const size_t n = static_cast<size_t>(width_px) * static_cast<size_t>(height_px);
+  if (static_cast<long long>(n) > kMaxImagePixels)
+    throw OptionsError("Image: " + std::to_string(width_px) + " x " + std::to_string(height_px) +
+                       " px is more than the " + std::to_string(kMaxImagePixels >> 20) + " Mpx budget of one image");
   if (is_integer()) {
     u16_.assign(n, 0);
   } else {

@@ -2,6 +2,7 @@
 #include <cstdio>  // jpeglib.h needs FILE and size_t first
 #include <jpeglib.h>
 
+#include <algorithm>
 #include <csetjmp>
 #include <string>
 #include <vector>
@@ -58,6 +59,14 @@ Image ReadJpeg(const std::string& path) {
   if (info.data_precision != 8) {
     jpeg_destroy_decompress(&info);
     throw InputError(path, "unsupported JPEG precision " + std::to_string(info.data_precision) + " bits (need 8)");
+  }
+  try {  // before jpeg_start_decompress, which allocates (a progressive file: every coefficient)
+    // libjpeg's own buffers: up to one 16-bit coefficient per component and pixel.
+    internal::CheckImageSize(path, info.image_width, info.image_height, PixelFormat::kUint8,
+                             2LL * std::max(1, info.num_components));
+  } catch (const InputError&) {
+    jpeg_destroy_decompress(&info);
+    throw;
   }
   info.out_color_space = JCS_GRAYSCALE;  // libjpeg converts colour (YCbCr/RGB) to luminance
   jpeg_start_decompress(&info);

@@ -65,7 +65,16 @@ Image ReadPng(const std::string& path) {
   const int color_type = png_get_color_type(png, info);
   if (width == 0 || height == 0) problem = "zero-size image";
   else if (bit_depth != 8 && bit_depth != 16) problem = "unsupported PNG bit depth " + std::to_string(bit_depth) + " (need 8 or 16)";
-  if (problem.empty() && width * static_cast<unsigned long long>(height) > (1ULL << 28)) problem = "image too large";
+  if (problem.empty()) {
+    // Before any pixel is inflated: the Image plus libpng's whole-image buffer (up to 4 samples).
+    const bool grey_input = color_type == PNG_COLOR_TYPE_GRAY || color_type == PNG_COLOR_TYPE_GRAY_ALPHA;
+    const long long buffer_bytes = (color_type == PNG_COLOR_TYPE_PALETTE ? 3 : png_get_channels(png, info)) * (bit_depth / 8);
+    try {
+      internal::CheckImageSize(path, width, height, grey_input ? PixelFormat::kUint16 : PixelFormat::kFloat32, buffer_bytes);
+    } catch (const InputError& e) {
+      problem = e.problem();
+    }
+  }
   if (!problem.empty()) {
     png_destroy_read_struct(&png, &info, nullptr);
     throw InputError(path, problem);

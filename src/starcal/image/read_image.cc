@@ -3,7 +3,9 @@
 #include <fstream>
 #include <new>
 
+#include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/input_file.h"
 #include "starcal/image/image_io.h"
 
 namespace starcal::image {
@@ -31,6 +33,8 @@ FileFormat FormatFromMagic(const std::string& b) {
 }
 
 Image ReadImage(const std::string& path) {
+  if (CheckInputFile(path) > kMaxInputFileBytes)
+    throw InputError(path, "more than the " + ByteCountText(kMaxInputFileBytes) + " an input file may have");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open file");
   char head[16] = {};

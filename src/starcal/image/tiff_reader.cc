@@ -9,7 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/input_file.h"
 #include "starcal/image/image_io.h"
 #include "starcal/image/reader_checks.h"
 
@@ -64,6 +66,7 @@ void AddTagText(TIFF* tiff, uint32_t tag, const char* key, Image* image) {
 }  // namespace
 
 Image ReadTiff(const std::string& path) {
+  CheckInputFile(path);
   TIFFSetWarningHandler(TiffIgnoreWarning);
   TIFFSetErrorHandler(TiffErrorHandler);
   tiff_last_error.clear();
@@ -82,7 +85,6 @@ Image ReadTiff(const std::string& path) {
   TIFFGetFieldDefaulted(tiff.get(), TIFFTAG_SAMPLEFORMAT, &sample_format);
   TIFFGetFieldDefaulted(tiff.get(), TIFFTAG_PLANARCONFIG, &planar);
   TIFFGetFieldDefaulted(tiff.get(), TIFFTAG_PHOTOMETRIC, &photometric);
-  internal::CheckImageSize(path, width, height);
   if (bits != 8 && bits != 16) throw InputError(path, "unsupported TIFF bit depth " + std::to_string(bits) + " (need 8 or 16)");
   if (sample_format != SAMPLEFORMAT_UINT) throw InputError(path, "unsupported TIFF sample format " + std::to_string(sample_format) + " (need unsigned integer)");
   if (samples != 1 && samples != 3 && samples != 4) throw InputError(path, "unsupported TIFF samples per pixel " + std::to_string(samples));
@@ -91,6 +93,18 @@ Image ReadTiff(const std::string& path) {
     throw InputError(path, "unsupported TIFF photometric interpretation " + std::to_string(photometric) + " (need min-is-black grey)");
   }
   const PixelFormat format = samples > 1 ? PixelFormat::kFloat32 : bits == 8 ? PixelFormat::kUint8 : PixelFormat::kUint16;
+  // The decoding buffer is one strip or tile: at most the whole image's samples.
+  internal::CheckImageSize(path, width, height, format, static_cast<long long>(samples) * (bits / 8));
+  uint16_t compression = COMPRESSION_NONE;
+  TIFFGetFieldDefaulted(tiff.get(), TIFFTAG_COMPRESSION, &compression);
+  if (compression == COMPRESSION_NONE) {  // uncompressed samples must be in the file
+    const uint64_t needed = static_cast<uint64_t>(width) * height * samples * (bits / 8);
+    const uint64_t file_size = CheckInputFile(path);
+    if (file_size < needed)
+      throw InputError(path, "truncated TIFF file: " + std::to_string(file_size) + " bytes, the uncompressed " +
+                                 std::to_string(width) + " x " + std::to_string(height) + " px image needs " +
+                                 std::to_string(needed));
+  }
   Image image(static_cast<int>(width), static_cast<int>(height), format);
   if (TIFFIsTiled(tiff.get())) {
     uint32_t tile_w = 0, tile_h = 0;

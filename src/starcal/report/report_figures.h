@@ -64,6 +64,11 @@ Figure ArrowMap(const std::string& id, const std::vector<ArrowGroup>& groups, in
 nlohmann::json Rounded(double value, int digits = 6);
 // Text with &, <, >, " escaped for HTML.
 std::string HtmlEscape(const std::string& text);
+// A table row of escaped cells (<th> for a header row).
+std::string Row(const std::vector<std::string>& cells, bool header = false);
+// An HTML table with a caption, a header row and the rows (cells escaped).
+std::string Table(const std::string& caption, const std::vector<std::string>& header,
+                  const std::vector<std::vector<std::string>>& rows);
 // A note block ("<p class=note>...").
 ReportBlock NoteBlock(const std::string& section, const std::string& text);
 // A figure block.

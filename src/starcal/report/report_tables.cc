@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "starcal/camera/polynomial_distortion.h"
+#include "starcal/report/accuracy_table.h"
 #include "starcal/report/report_figures.h"
 
 namespace starcal::report {
@@ -62,7 +63,9 @@ std::string Fmt(double v, const char* spec = "{:.6g}") {
   return std::isfinite(v) ? fmt::format(fmt::runtime(spec), v) : "-";
 }
 
-std::string Row(const std::vector<std::string>& cells, bool header = false) {
+}  // namespace
+
+std::string Row(const std::vector<std::string>& cells, bool header) {
   std::string r = "<tr>";
   for (const auto& c : cells) r += (header ? "<th>" : "<td>") + HtmlEscape(c) + (header ? "</th>" : "</td>");
   return r + "</tr>";
@@ -74,6 +77,8 @@ std::string Table(const std::string& caption, const std::vector<std::string>& he
   for (const auto& r : rows) t += Row(r);
   return t + "</table>";
 }
+
+namespace {
 
 // Map files (columns x_px, y_px and pairs like dx_*_um / dy_*_um): one arrow map per pair (at
 // most 3), grouped by the class or series column. False when the file is not a map.
@@ -196,9 +201,7 @@ void AddParameterBlocks(const ReportInputs& in, std::vector<ReportBlock>* out) {
                               {"axis", "term", "coefficient (um)", "1-sigma (um)"}, drows) + "</details>"});
   }
   if (!in.accuracy.is_null()) {
-    std::vector<std::vector<std::string>> arows;
-    for (const auto& [k, v] : in.accuracy.items()) arows.push_back({k, v.is_string() ? v.get<std::string>() : v.dump()});
-    out->push_back({kParameters, std::nullopt, Table("Accuracy against the simulation truth (accuracy.json)", {"quantity", "value"}, arows)});
+    out->push_back({kParameters, std::nullopt, AccuracyTablesHtml(in.accuracy)});
   } else {
     out->push_back(NoteBlock(kParameters, "No accuracy.json (no --truth given): no comparison with a truth."));
   }

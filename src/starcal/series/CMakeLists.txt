@@ -1,3 +1,3 @@
 starcal_module(series
-  SOURCES manifest.cc detections_csv.cc
+  SOURCES manifest.cc manifest_keys.cc detections_csv.cc
   DEPS starcal_astrometry starcal_core nlohmann_json::nlohmann_json fmt::fmt)

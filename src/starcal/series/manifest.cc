@@ -1,5 +1,6 @@
 #include "starcal/series/manifest.h"
 
+#include <cerrno>
 #include <filesystem>
 #include <set>
 
@@ -7,7 +8,9 @@
 
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/input_file.h"
 #include "starcal/core/units.h"
+#include "starcal/series/manifest_keys.h"
 
 namespace starcal::series {
 
@@ -42,6 +45,15 @@ class Node {
   double Number(const std::string& key, double fallback) const {
     return Has(key) ? Number(key) : fallback;
   }
+  // A finite number in [low, high]; `what` explains the range in the message.
+  double InRange(const std::string& key, double low, double high, const std::string& unit) const {
+    const double d = Number(key);
+    if (!(d >= low && d <= high)) Fail(key, fmt::format("{} is outside [{}, {}]{}", d, low, high, unit));
+    return d;
+  }
+  double InRange(const std::string& key, double low, double high, const std::string& unit, double fallback) const {
+    return Has(key) ? InRange(key, low, high, unit) : fallback;
+  }
   double Positive(const std::string& key) const {
     const double d = Number(key);
     if (!(d > 0)) Fail(key, fmt::format("must be positive, got {}", d));
@@ -74,9 +86,11 @@ class Node {
       if (!v[i].is_number()) Fail(key, "must be an array of 3 numbers");
       out[i] = v[i].get<double>();
     }
+    if (!(out.norm() < 299792.458)) Fail(key, "must be slower than light (km/s)");
     return out;
   }
   const json& raw() const { return j_; }
+  const std::string& where() const { return where_; }
 
  private:
   const json& j_;
@@ -91,6 +105,16 @@ std::string Resolve(const std::string& folder, const std::string& p) {
   return (fs::path(folder) / path).lexically_normal().string();
 }
 
+// Fails unless the file named by `key` is a readable regular file (no folder, FIFO, device,
+// broken link or symlink loop: core/atomic_file.h's CheckInputFile).
+void CheckFrameFile(const Node& n, const std::string& key, const std::string& path) {
+  try {
+    CheckInputFile(path);
+  } catch (const InputError& e) {
+    n.Fail(key, fmt::format("'{}' {}", path, e.problem()));
+  }
+}
+
 Parity ParseParity(const Node& n, const std::string& key) {
   const std::string s = n.String(key, "auto");
   if (s == "normal") return Parity::kNormal;
@@ -102,7 +126,7 @@ Parity ParseParity(const Node& n, const std::string& key) {
 }  // namespace
 
 Manifest ParseManifest(const std::string& text, const std::string& source,
-                       const std::string& folder) {
+                       const std::string& folder, const ManifestOptions& options) {
   json root;
   try {
     root = json::parse(text);
@@ -114,22 +138,36 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
   m.path = source;
   m.folder = folder;
   const Node top(root, "", source);
+  auto check_keys = [&](const Node& n, ManifestObject kind) {
+    CheckManifestKeys(n.raw(), kind, n.where(), source, options.lenient, &m.warnings);
+  };
+  check_keys(top, ManifestObject::kTop);
 
   const Node cam = top.Child("camera");
+  check_keys(cam, ManifestObject::kCamera);
   m.camera.width_px = cam.PositiveInt("width_px");
   m.camera.height_px = cam.PositiveInt("height_px");
   m.camera.pixel_pitch_um = cam.Positive("pixel_pitch_um");
+  if (m.camera.pixel_pitch_um > 1000) cam.Fail("pixel_pitch_um", fmt::format("{} um is not a pixel pitch (over 1 mm)", m.camera.pixel_pitch_um));
+  // SPEC keys this version does not implement yet: refused rather than ignored.
+  if (cam.Has("focal_length_range_mm") && cam.Has("focal_length_mm"))
+    cam.Fail("focal_length_range_mm", "conflicts with 'focal_length_mm' (give one of them)");
+  for (const char* key : {"focal_length_range_mm", "bad_pixel_mask"})
+    if (cam.Has(key)) cam.Fail(key, "is not supported by this version of starcal yet");
   m.camera.focal_length_mm = cam.Positive("focal_length_mm");
+  if (m.camera.focal_length_mm > 100000)  // a 100 m focal length is no star camera
+    cam.Fail("focal_length_mm", fmt::format("{} mm is outside (0, 100000] mm", m.camera.focal_length_mm));
   m.camera.parity = ParseParity(cam, "parity");
 
   if (top.Has("site")) {
     const Node site = top.Child("site");
+    check_keys(site, ManifestObject::kSite);
     astrometry::Site s;
     s.latitude_deg = site.Number("latitude_deg");
-    s.longitude_deg = site.Number("longitude_deg");
-    s.height_m = site.Number("height_m", 0.0);
+    s.longitude_deg = site.InRange("longitude_deg", -360, 360, " deg");
+    s.height_m = site.InRange("height_m", -500, 100000, " m", 0.0);
     s.pressure_hpa = site.Number("pressure_hpa", s.pressure_hpa);
-    s.temperature_c = site.Number("temperature_c", s.temperature_c);
+    s.temperature_c = site.InRange("temperature_c", -100, 100, " C", s.temperature_c);
     s.relative_humidity = site.Number("relative_humidity", s.relative_humidity);
     s.wavelength_um = site.Number("wavelength_um", s.wavelength_um);
     if (std::abs(s.latitude_deg) > 90) site.Fail("latitude_deg", "outside [-90, 90]");
@@ -143,16 +181,24 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
 
   if (top.Has("catalog")) {
     const Node cat = top.Child("catalog");
+    check_keys(cat, ManifestObject::kCatalog);
     m.catalog.path = Resolve(folder, cat.String("path", ""));
     m.catalog.format = cat.String("format", "auto");
     m.catalog.join_path = Resolve(folder, cat.String("join_path", ""));
-    m.catalog.max_magnitude = cat.Number("max_magnitude", 9.0);
+    // Brighter than V = 2 the whole sky has ~50 stars: nothing could be identified.
+    m.catalog.max_magnitude = cat.InRange("max_magnitude", 2, 20, " (faintest V magnitude kept)", 9.0);
     static const std::set<std::string> kFormats = {"auto", "stellarium", "hip_main", "hip2"};
     if (!kFormats.count(m.catalog.format))
       cat.Fail("format", fmt::format("unknown catalogue format '{}' (auto, stellarium, hip_main, hip2)",
                                      m.catalog.format));
-    if (!m.catalog.path.empty() && !fs::exists(m.catalog.path))
-      cat.Fail("path", fmt::format("'{}' does not exist", m.catalog.path));
+    if (!m.catalog.path.empty()) {  // a file or a folder (Stellarium's)
+      std::error_code ec;
+      fs::status(m.catalog.path, ec);
+      if (ec.value() == ELOOP) cat.Fail("path", fmt::format("'{}' is a symlink loop", m.catalog.path));
+      if (ec || !fs::exists(m.catalog.path, ec)) cat.Fail("path", fmt::format("'{}' does not exist", m.catalog.path));
+      if (!fs::is_directory(m.catalog.path, ec)) CheckFrameFile(cat, "path", m.catalog.path);
+    }
+    if (!m.catalog.join_path.empty()) CheckFrameFile(cat, "join_path", m.catalog.join_path);
   }
 
   const json& frames = top.Get("frames");
@@ -162,6 +208,7 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
   for (size_t i = 0; i < frames.size(); ++i) {
     if (!frames[i].is_object()) top.Fail(fmt::format("frames[{}]", i), "not an object");
     const Node fr(frames[i], fmt::format("frames[{}].", i), source);
+    check_keys(fr, ManifestObject::kFrame);
     FrameSpec f;
     f.id = fr.String("id");
     if (!ids.insert(f.id).second) fr.Fail("id", fmt::format("duplicate frame id '{}'", f.id));
@@ -171,22 +218,25 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
     } catch (const InputError& e) {
       fr.Fail("time_utc", e.problem());
     }
-    f.exposure_ms = fr.Number("exposure_ms", 0.0);
+    f.exposure_ms = fr.InRange("exposure_ms", 0, 86400000, " ms (0 = unknown)", 0.0);
     if (fr.Has("temperatures_c")) {
       const json& t = fr.Get("temperatures_c");
       if (!t.is_object()) fr.Fail("temperatures_c", "not an object of sensor: value");
       for (auto it = t.begin(); it != t.end(); ++it) {
         if (!it->is_number()) fr.Fail("temperatures_c." + it.key(), "not a number");
+        if (!(it->get<double>() >= -273.15 && it->get<double>() <= 1000))
+          fr.Fail("temperatures_c." + it.key(), fmt::format("{} C is outside [-273.15, 1000] C", it->get<double>()));
         f.temperatures_c[it.key()] = it->get<double>();
       }
     }
-    if (fr.Has("platform_angle_deg")) f.platform_angle_deg = fr.Number("platform_angle_deg");
+    if (fr.Has("platform_angle_deg")) f.platform_angle_deg = fr.InRange("platform_angle_deg", -3600, 3600, " deg");
     if (fr.Has("pointing_hint")) {
       const Node h = fr.Child("pointing_hint");
+      check_keys(h, ManifestObject::kPointingHint);
       Pointing p;
-      p.ra_rad = h.Number("ra_deg") * kDegToRad;
+      p.ra_rad = h.InRange("ra_deg", -360, 720, " deg") * kDegToRad;
       p.dec_rad = h.Number("dec_deg") * kDegToRad;
-      p.roll_rad = h.Number("roll_deg", 0.0) * kDegToRad;
+      p.roll_rad = h.InRange("roll_deg", -360, 720, " deg", 0.0) * kDegToRad;
       if (std::abs(p.dec_rad) > kPi / 2) h.Fail("dec_deg", "outside [-90, 90]");
       f.pointing_hint = p;
     }
@@ -196,24 +246,24 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
     if (fr.Has("detections")) f.detections_path = Resolve(folder, fr.String("detections"));
     if (f.image_path.empty() && f.detections_path.empty())
       fr.Fail("image", "the frame has neither 'image' nor 'detections'");
-    for (const std::string* p : {&f.image_path, &f.detections_path})
-      if (!p->empty() && !fs::exists(*p))
-        fr.Fail(p == &f.image_path ? "image" : "detections",
-                fmt::format("file '{}' does not exist", *p));
+    if (!f.image_path.empty() && !f.detections_path.empty())
+      fr.Fail("detections", "conflicts with 'image' (a frame gives one of them)");
+    if (!f.image_path.empty()) CheckFrameFile(fr, "image", f.image_path);
+    if (!f.detections_path.empty()) CheckFrameFile(fr, "detections", f.detections_path);
     m.frames.push_back(std::move(f));
   }
-  for (auto it = root.begin(); it != root.end(); ++it)
+  for (auto it = root.begin(); it != root.end(); ++it)  // free-text keys, and unknown ones under lenient
     if (it.key() != "camera" && it.key() != "site" && it.key() != "catalog" &&
         it.key() != "frames" && it.key() != "velocity_km_s")
       m.extra[it.key()] = *it;
   return m;
 }
 
-Manifest ReadManifest(const std::string& path) {
+Manifest ReadManifest(const std::string& path, const ManifestOptions& options) {
   const std::string text = ReadFile(path);
   std::string folder = fs::path(path).parent_path().string();
   if (folder.empty()) folder = ".";
-  return ParseManifest(text, path, fs::absolute(folder).lexically_normal().string());
+  return ParseManifest(text, path, fs::absolute(folder).lexically_normal().string(), options);
 }
 
 namespace {

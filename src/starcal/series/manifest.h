@@ -58,15 +58,24 @@ struct Manifest {
   std::optional<Eigen::Vector3d> velocity_km_s;    // top-level spacecraft velocity (km/s)
   CatalogSpec catalog;
   std::vector<FrameSpec> frames;
-  nlohmann::json extra;            // unknown top-level keys, kept for provenance
+  nlohmann::json extra;            // free-text top-level keys (provenance_note), kept for provenance
+  std::vector<std::string> warnings;  // unknown keys ignored under ManifestOptions::lenient
+};
+
+// How strictly a manifest is read.
+struct ManifestOptions {
+  // Unknown keys are warnings (Manifest::warnings) instead of errors (the CLI's --lenient).
+  bool lenient = false;
 };
 
 // Reads and validates a manifest. Throws InputError("<path>", "<problem>") naming the key,
-// e.g. "m.json: frames[3].time_utc: missing", or a missing image/detections file.
-Manifest ReadManifest(const std::string& path);
+// e.g. "m.json: frames[3].time_utc: missing", "m.json: frames[3].focal_lenght_mm: unknown
+// key", a value out of its range, keys that conflict, or an image/detections path that is not
+// a readable regular file.
+Manifest ReadManifest(const std::string& path, const ManifestOptions& options = {});
 // Parses a manifest from JSON text (source names it in errors; folder is the base of paths).
 Manifest ParseManifest(const std::string& text, const std::string& source,
-                       const std::string& folder);
+                       const std::string& folder, const ManifestOptions& options = {});
 // The manifest as JSON (paths made relative to `folder` when they lie below it).
 nlohmann::json ManifestToJson(const Manifest& manifest, const std::string& folder);
 

@@ -14,6 +14,7 @@
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
 #include "starcal/detect/detection.h"
+#include "starcal/image/image_budget.h"
 #include "starcal/series/detections_csv.h"
 #include "starcal/series/manifest.h"
 #include "starcal/sim/image_series.h"
@@ -55,6 +56,13 @@ bool SimulationOptions::IsValid(std::string* error) const {
   if (std::abs(dec_deg) > 90) return fail("dec must be in [-90, 90]");
   if (hostile.enabled && !hostile.IsValid(error)) return false;
   if (images.enabled && !images.IsValid(error)) return false;
+  if (images.enabled) {  // rendering holds the expected electrons (float) and the frame (uint16)
+    try {
+      image::CheckImageBudget("--images", width_px, height_px, 4 + 2);
+    } catch (const InputError& e) {
+      return fail(e.problem());
+    }
+  }
   if (images.enabled && !(exposure_ms > 0)) return fail("rendered images need an exposure > 0 ms");
   if (site && (elevation_deg < 5 || elevation_deg > 90)) return fail("elevation must be in [5, 90] deg");
   return true;
