@@ -106,7 +106,9 @@ TEST_F(ExportCli, BadInputsGiveOneLine) {
         "export --calibration " + dir_ + "/calibration.json --format fits-sip --frames-csv " + dir_ +
             "/frames.csv" + out}) {
     const ProgramRun r = Starcal(dir_, args);
-    EXPECT_EQ(r.exit_code, 1) << args << ": " << r.err;
+    // fits-sip without --frames-csv is a wrong combination of options: exit code 2 (SPEC section 6).
+    const bool wrong_options = args.find("fits-sip") != std::string::npos && args.find("--frames-csv") == std::string::npos;
+    EXPECT_EQ(r.exit_code, wrong_options ? 2 : 1) << args << ": " << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_EQ(r.err.rfind("starcal: ", 0), 0u) << r.err;
   }

@@ -102,7 +102,7 @@ TEST_F(Hostile, ManifestIsFifo) {
 
 TEST_F(Hostile, ManifestIsFolder) {
   fs::create_directories(Path("folder.json"));
-  Expect(Starcal({"run", "folder.json", "--out", "out"}), 1, {"folder.json: is a folder, not a file"});
+  Expect(Starcal({"analyse", "folder.json", "--out", "out"}), 1, {"folder.json: is a folder, not a file"});
 }
 
 TEST_F(Hostile, ManifestInSymlinkLoop) {
@@ -137,7 +137,7 @@ TEST_F(Hostile, DetectionsInSymlinkLoop) {
 
 TEST_F(Hostile, ImageIsFolder) {
   fs::create_directories(Path("frame.fits"));
-  Expect(Starcal({"detect", Manifest({{"detections", nullptr}, {"image", "frame.fits"}}), "--out", "out"}), 1,
+  Expect(Starcal({"detect", Manifest({{"detections", nullptr}, {"image", "frame.fits"}}), "--out", "out", "--quiet"}), 1,
          {"frames[0].image:", "frame.fits' is a folder, not a file"});
 }
 
@@ -175,7 +175,7 @@ std::string TinyTiffClaiming(uint32_t width, uint32_t height) {
 
 TEST_F(Hostile, TiffHeaderClaiming16000SquareIsRefusedBeforeAllocating) {
   Write("big.tif", TinyTiffClaiming(16000, 16000));
-  Expect(Starcal({"detect", Manifest({{"detections", nullptr}, {"image", "big.tif"}}), "--out", "out"}), 1,
+  Expect(Starcal({"detect", Manifest({{"detections", nullptr}, {"image", "big.tif"}}), "--out", "out", "--quiet"}), 1,
          {"big.tif: image of 16000 x 16000 px is larger than the 64 Mpx"});
 }
 
@@ -188,9 +188,12 @@ void PutChunk(std::string* png, const char* type, const std::string& data) {
   for (int i = 3; i >= 0; --i) png->push_back(char((crc >> (8 * i)) & 0xff));
 }
 
-// A real PNG of 16000 x 16000 RGB 8-bit zeros: ~0.75 KB per MB, it inflates to 0.77 GB.
+// A real PNG of 16000 x 16000 RGB 8-bit zeros (~0.75 MB; it inflates to 0.77 GB). Made fast:
+// deflate resets at a full flush, so 100 rows compressed after a full flush give the same bytes
+// every time; the stream is the first block, 159 copies of the second, a final empty static
+// block (03 00) and the Adler-32 of n zero bytes (a = 1, b = n mod 65521).
 std::string PngBomb() {
-  const uint32_t width = 16000, height = 16000;
+  const uint32_t width = 16000, height = 16000, rows_per_block = 100;
   std::string png = "\x89PNG\r\n\x1a\n";
   std::string ihdr;
   for (uint32_t v : {width, height})
@@ -198,22 +201,29 @@ std::string PngBomb() {
   ihdr += std::string("\x08\x02\x00\x00\x00", 5);  // 8 bits, RGB, deflate, filter 0, no interlace
   PutChunk(&png, "IHDR", ihdr);
   z_stream z = {};
-  deflateInit(&z, Z_BEST_SPEED);
-  const std::string row(1 + 3 * width, '\0');  // filter byte + samples
-  std::string idat;
-  char buffer[1 << 16];
-  for (uint32_t y = 0; y < height; ++y) {
-    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(row.data()));
-    z.avail_in = static_cast<uInt>(row.size());
-    const int flush = y + 1 == height ? Z_FINISH : Z_NO_FLUSH;
+  deflateInit(&z, Z_BEST_COMPRESSION);
+  const std::string rows(static_cast<size_t>(1 + 3 * width) * rows_per_block, '\0');  // filter byte + samples
+  auto block = [&z, &rows]() {
+    std::string out;
+    std::vector<char> buffer(1 << 20);
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(rows.data()));
+    z.avail_in = static_cast<uInt>(rows.size());
     do {
-      z.next_out = reinterpret_cast<Bytef*>(buffer);
-      z.avail_out = sizeof buffer;
-      deflate(&z, flush);
-      idat.append(buffer, sizeof buffer - z.avail_out);
+      z.next_out = reinterpret_cast<Bytef*>(buffer.data());
+      z.avail_out = static_cast<uInt>(buffer.size());
+      deflate(&z, Z_FULL_FLUSH);
+      out.append(buffer.data(), buffer.size() - z.avail_out);
     } while (z.avail_out == 0);
-  }
+    return out;
+  };
+  std::string idat = block();  // zlib header + the first block
+  const std::string repeated = block();
   deflateEnd(&z);
+  for (uint32_t b = 1; b < height / rows_per_block; ++b) idat += repeated;
+  idat += std::string("\x03\x00", 2);
+  const uint64_t n = static_cast<uint64_t>(1 + 3 * width) * height;
+  const uint32_t adler = (static_cast<uint32_t>(n % 65521) << 16) | 1u;
+  for (int i = 3; i >= 0; --i) idat.push_back(char((adler >> (8 * i)) & 0xff));
   PutChunk(&png, "IDAT", idat);
   PutChunk(&png, "IEND", "");
   return png;
@@ -223,7 +233,7 @@ TEST_F(Hostile, SmallPngInflatingTo770MBIsRefusedBeforeDecoding) {
   const std::string png = PngBomb();
   ASSERT_LT(png.size(), 2u << 20);
   Write("bomb.png", png);
-  Expect(Starcal({"detect", Manifest({{"detections", nullptr}, {"image", "bomb.png"}}), "--out", "out"}), 1,
+  Expect(Starcal({"detect", Manifest({{"detections", nullptr}, {"image", "bomb.png"}}), "--out", "out", "--quiet"}), 1,
          {"bomb.png: image of 16000 x 16000 px is larger"});
 }
 
@@ -256,7 +266,7 @@ TEST_F(Hostile, NegativeExposureIsNamed) {
 }
 
 TEST_F(Hostile, FocalLength1e308IsNamed) {
-  Expect(Starcal({"run", Manifest({}, {{"focal_length_mm", 1e308}}), "--out", "out"}), 1,
+  Expect(Starcal({"calibrate", Manifest({}, {{"focal_length_mm", 1e308}}), "--out", "out"}), 1,
          {"m.json: camera.focal_length_mm: 1e+308 mm is outside"});
 }
 

@@ -151,11 +151,14 @@ TEST_F(HostileLibrary, OutputSetDiscardRemovesOnlyWhatWasWrittenSince) {
   Write("out/.partial/frame.json", "{}");
   const OutputSet outputs(out);
   WriteFileAtomic(out + "/replaced.csv", "new");
-  Write("out/new.json", "{}");
-  Write("out/analysis/a.csv", "x");
-  Write("out/.partial/frame2.json", "{}");
+  WriteFileAtomic(out + "/new.json", "{}");
+  fs::create_directories(out + "/analysis");
+  WriteFileAtomic(out + "/analysis/a.csv", "x");
+  WriteFileAtomic(out + "/.partial/frame2.json", "{}");
+  Write("out/by_another_process.txt", "written meanwhile, not through this process's writer");
   EXPECT_EQ(outputs.Discard(), 3);
   EXPECT_TRUE(fs::exists(out + "/keep.txt"));
+  EXPECT_TRUE(fs::exists(out + "/by_another_process.txt"));
   EXPECT_FALSE(fs::exists(out + "/replaced.csv"));
   EXPECT_FALSE(fs::exists(out + "/new.json"));
   EXPECT_FALSE(fs::exists(out + "/analysis"));
@@ -163,7 +166,8 @@ TEST_F(HostileLibrary, OutputSetDiscardRemovesOnlyWhatWasWrittenSince) {
 
   const std::string fresh = dir_ + "/fresh";
   const OutputSet created(fresh);
-  Write("fresh/calibration.json", "{}");
+  fs::create_directories(fresh);
+  WriteFileAtomic(fresh + "/calibration.json", "{}");
   EXPECT_EQ(created.Discard(), 1);
   EXPECT_FALSE(fs::exists(fresh));  // made by the command, empty again: removed
 }

@@ -204,6 +204,7 @@ std::vector<DesignPoint> ReadDesignGrid(const std::string& path, const camera::S
   std::vector<DesignPoint> points;
   for (size_t r = 0; r < t.num_rows(); ++r) {
     DesignPoint p;
+    p.calibrated_um = p.difference_um = Eigen::Vector2d::Zero();  // set by CompareWithDesign
     p.px = {t.Number(r, cx), t.Number(r, cy)};
     p.design_um = {t.Number(r, cdx), t.Number(r, cdy)};
     if (sensor && (p.px.x() < -0.5 || p.px.y() < -0.5 || p.px.x() > sensor->width_px - 0.5 ||

@@ -13,6 +13,7 @@
 
 #include "starcal/core/error.h"
 #include "starcal/core/input_file.h"
+#include "starcal/core/output_set.h"
 
 namespace starcal {
 
@@ -42,6 +43,7 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
     ::unlink(tmp.c_str());
     throw Error(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
   }
+  RecordWrittenFile(path);
 }
 
 std::string ReadFile(const std::string& path) { return ReadFileUpTo(path, kMaxInputFileBytes); }

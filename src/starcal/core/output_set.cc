@@ -3,6 +3,8 @@
 #include <sys/stat.h>
 
 #include <filesystem>
+#include <mutex>
+#include <set>
 #include <vector>
 
 namespace starcal {
@@ -23,11 +25,35 @@ bool Stat(const std::string& path, uint64_t* inode, int64_t* mtime_ns, uint64_t*
   return true;
 }
 
+std::mutex g_written_mutex;
+std::set<std::string> g_written;  // absolute, normalised paths
+
+std::string Normalised(const std::string& path) {
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(path, ec);
+  return (ec ? fs::path(path) : absolute).lexically_normal().string();
+}
+
+bool WrittenByThisProcess(const std::string& path) {
+  const std::string key = Normalised(path);
+  std::lock_guard<std::mutex> lock(g_written_mutex);
+  return g_written.count(key) > 0;
+}
+
 bool InResumeCache(const fs::path& relative) {
   return !relative.empty() && relative.begin()->string() == kResumeCache;
 }
 
 }  // namespace
+
+void RecordWrittenFile(const std::string& path) {
+  try {
+    const std::string key = Normalised(path);
+    std::lock_guard<std::mutex> lock(g_written_mutex);
+    g_written.insert(key);
+  } catch (...) {  // recording is best effort; it must never fail a write
+  }
+}
 
 OutputSet::OutputSet(std::string path) : path_(std::move(path)) {
   std::error_code ec;
@@ -62,6 +88,7 @@ int OutputSet::Discard() const noexcept {
     if (!snapshot_complete_) return 0;  // cannot tell this command's files from others
     std::error_code ec;
     auto changed = [this](const std::string& full, const std::string& relative) {
+      if (!WrittenByThisProcess(full)) return false;  // another process's file, or untouched
       const auto it = before_.find(relative);
       if (it == before_.end()) return true;
       FileState now;

@@ -8,9 +8,13 @@
 
 namespace starcal {
 
+// Records that this process wrote the file `path` (WriteFileAtomic and the FITS writer call it;
+// thread-safe), so that OutputSet::Discard removes only files this process wrote.
+void RecordWrittenFile(const std::string& path);
+
 // Snapshot of an output path (a folder, or one output file) taken before a command runs.
-// Discard() removes every file that was created or replaced since (a replaced file is gone:
-// its earlier content cannot be brought back), except the resume cache `.partial/` of
+// Discard() removes every file that this process wrote there since (RecordWrittenFile; a
+// replaced file is gone: its earlier content cannot be brought back), except the resume cache `.partial/` of
 // `starcal run` (pipeline/resume.h), and the folder itself when the command created it and
 // nothing else is left in it. Files the command did not touch stay.
 class OutputSet {

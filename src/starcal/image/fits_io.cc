@@ -12,6 +12,7 @@
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
 #include "starcal/core/input_file.h"
+#include "starcal/core/output_set.h"
 #include "starcal/image/image_io.h"
 #include "starcal/image/reader_checks.h"
 
@@ -206,6 +207,7 @@ void WriteFits16(const std::string& path, const Image& image) {
     std::remove(temp_path.c_str());
     throw Error(path + ": cannot rename temporary FITS file into place");
   }
+  RecordWrittenFile(path);
 }
 
 }  // namespace starcal::image

@@ -193,10 +193,10 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
                                      m.catalog.format));
     if (!m.catalog.path.empty()) {  // a file or a folder (Stellarium's)
       std::error_code ec;
-      fs::status(m.catalog.path, ec);
+      const fs::file_status status = fs::status(m.catalog.path, ec);
       if (ec.value() == ELOOP) cat.Fail("path", fmt::format("'{}' is a symlink loop", m.catalog.path));
-      if (ec || !fs::exists(m.catalog.path, ec)) cat.Fail("path", fmt::format("'{}' does not exist", m.catalog.path));
-      if (!fs::is_directory(m.catalog.path, ec)) CheckFrameFile(cat, "path", m.catalog.path);
+      if (ec || !fs::exists(status)) cat.Fail("path", fmt::format("'{}' does not exist", m.catalog.path));
+      if (!fs::is_directory(status)) CheckFrameFile(cat, "path", m.catalog.path);
     }
     if (!m.catalog.join_path.empty()) CheckFrameFile(cat, "join_path", m.catalog.join_path);
   }
