@@ -296,6 +296,14 @@ TEST_F(Hostile, RunDesignGridBadFileIsRefusedBeforeTheWork) {
          {"design.csv: missing column 'dy_um'"});
 }
 
+// SPEC section 6: exit code 3 when nothing could be identified (three detections cannot be).
+// Loads the default catalogue: skipped without it.
+TEST_F(Hostile, AttitudeWithNoUsableFrameExits3) {
+  const LimitedRun r = Starcal({"attitude", Manifest(), "--calibration", Calibration(), "--out", "out", "--quiet"});
+  if (r.exit_code == 1 && r.err.find("catalog") != std::string::npos) GTEST_SKIP() << "no catalogue: " << r.err;
+  Expect(r, 3, {"m.json: no frame could be identified (1 frames; first: frame f1: unidentified"});
+}
+
 TEST_F(Hostile, MapOnAFullStdoutFails) {
   Write("p.csv", "x_px,y_px\n1,2\n3,4\n");
   Expect(Starcal({"map", "--calibration", Calibration(), "--pixels", "p.csv"}, "/dev/full"), 1,
