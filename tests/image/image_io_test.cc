@@ -223,7 +223,7 @@ TEST(ReadImage, ChoosesByMagicNotExtension) {
   const std::string empty = Dir() + "/empty.png";
   testing::WriteBytes(empty, "");
   ExpectInputError(empty, "empty");
-  ExpectInputError(Dir() + "/does_not_exist.fits", "cannot open");
+  ExpectInputError(Dir() + "/does_not_exist.fits", "does not exist");
   EXPECT_EQ(FormatFromMagic(std::string("II*\0", 4)), FileFormat::kTiff);
   EXPECT_EQ(FormatFromMagic("MM"), FileFormat::kUnknown);
 }

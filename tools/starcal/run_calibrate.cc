@@ -125,9 +125,9 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
                                                                   std::ref(progress))
                               : pipeline::IdentifyFrames(m, cat, MakeIdentifyOptions(a.id), std::ref(progress));
   if (!a.id.quiet) std::fprintf(stderr, "%s\n", IdentificationSummary(reports).c_str());
-  RequireIdentifiedFrame(reports, m.path);
   for (const auto& r : reports)
     if (r.status != "ok") std::fprintf(stderr, "skipped frame %s: %s\n", r.frame_id.c_str(), r.reason.c_str());
+  RequireIdentifiedFrame(reports, m.path);
   std::vector<int> frame_of_report;
   const auto frames = pipeline::CalibrationFrames(reports, &frame_of_report);
   const camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
