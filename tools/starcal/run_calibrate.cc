@@ -73,7 +73,7 @@ void AddCalibrateArgs(CLI::App* sub, CalibrateArgs* a) {
   sub->add_option("--pixel-phase", a->pixel_phase,
                   "Joint fit: estimate the centroids' pixel-phase (S-curve) bias with this many harmonics per axis")
       ->check(CLI::Range(0, 8))->capture_default_str();
-  sub->add_option("--truth", a->truth, "truth.json of a simulation: writes accuracy.json")->check(CLI::ExistingFile);
+  sub->add_option("--truth", a->truth, "truth.json of a simulation: writes accuracy.json")->check(CheckTruthFile);
   AddIdentifyArgs(sub, &a->id);
 }
 
@@ -135,8 +135,9 @@ pipeline::RunOptions MakeRunOptions(const CalibrateArgs& a, bool full_run) {
 }
 
 int RunCalibration(const CalibrateArgs& a, bool full_run) {
+  if (full_run) report::FindPlotlyJs("");  // report.html needs Plotly.js: checked before the work
   const pipeline::RunOptions options = MakeRunOptions(a, full_run);
-  const series::Manifest m = series::ReadManifest(a.manifest);
+  const series::Manifest m = ReadManifestForCommand(a.manifest);
   pipeline::MakeCalibrator(options.calibration, m, m.camera.focal_length_mm);  // refuses what the manifest rules out
   const std::optional<sim::Truth> truth = a.truth.empty() ? std::nullopt : std::optional(sim::ReadTruth(a.truth));
   const catalog::Catalog cat = LoadCatalogFor(m, a.id.quiet);
@@ -157,6 +158,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
     if (!a.id.quiet) std::fprintf(stderr, "%s\n", IdentificationSummary(reports).c_str());
     for (const auto& r : reports)
       if (r.status != "ok") std::fprintf(stderr, "skipped frame %s: %s\n", r.frame_id.c_str(), r.reason.c_str());
+    RequireIdentifiedFrame(reports, m.path);
   };
   if (full_run && !a.no_analyses && a.degree < 1)
     std::fprintf(stderr, "analyses skipped: they need --distortion-degree >= 1\n");
@@ -221,14 +223,14 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   }
   if (run.holdout) PrintHoldout(*run.holdout);
   if (resume) pipeline::RemoveResumeCache(*resume);
-  if (full_run) {  // the report; a missing Plotly.js is a warning for `run`
+  if (full_run) {  // the report
     try {
       const report::ReportSummary s = report::WriteReport(a.out, report::ReportOptions{});
       std::printf("report: %s (%d figures, %.1f MB; %zu notes)\n", s.path.c_str(), s.figures, s.bytes / 1e6,
                   s.notes.size());
       for (const auto& note : s.notes) std::printf("  report note: %s\n", note.c_str());
-    } catch (const Error& e) {
-      std::fprintf(stderr, "warning: no report.html: %s\n", e.what());
+    } catch (const Error& e) {  // `run` promises report.html: without it the command failed
+      throw Error(std::string("report.html not written: ") + e.what());
     }
   }
   return 0;
@@ -264,7 +266,7 @@ Command AddAttitude(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   sub->add_option("manifest", a->manifest, "Series manifest (JSON)")->required();
-  sub->add_option("--calibration", a->calibration, "calibration.json")->required()->check(CLI::ExistingFile);
+  sub->add_option("--calibration", a->calibration, "calibration.json")->required()->check(CheckReadableFile);
   sub->add_option("--out", a->out, "Output folder")->required();
   sub->add_option("--ground-models", a->ground_models,
                   "calibration: apply the calibration's estimated refraction and pixel-phase correction "
@@ -277,7 +279,7 @@ Command AddAttitude(CLI::App& app) {
       ->check(CLI::Range(0.0, 10.0))->capture_default_str();
   AddIdentifyArgs(sub, &a->id);
   Runner run = [a]() {
-    const series::Manifest m = series::ReadManifest(a->manifest);
+    const series::Manifest m = ReadManifestForCommand(a->manifest);
     const Calibration calibration = Calibration::Load(a->calibration);
     const camera::CameraModel& cam = calibration.camera();
     if (cam.sensor.width_px != m.camera.width_px || cam.sensor.height_px != m.camera.height_px)
@@ -293,6 +295,7 @@ Command AddAttitude(CLI::App& app) {
     io.guided.fit_focal_length = false;
     ProgressPrinter progress("attitude", a->id.quiet);
     auto reports = pipeline::IdentifyFrames(m, cat, io, std::ref(progress));
+    RequireIdentifiedFrame(reports, m.path);
     std::vector<int> frame_of_report;
     auto frames = pipeline::CalibrationFrames(reports, &frame_of_report);
     for (auto& frame : frames) calibrate::ApplyGroundModels(ground, &frame);
