@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "starcal/calibrate/joint_calibration.h"
+#include "starcal/calibrate/model_selection.h"
 #include "starcal/core/units.h"
 #include "starcal/pipeline/holdout.h"
 #include "starcal/pipeline/identify_frames.h"
@@ -137,6 +138,42 @@ TEST(Tetra3RealFrames, GroundModelsRecoverTheFileNamePointingsAndCutHeldOutResid
   // Better on stars the calibration never saw, and f still stable across folds.
   EXPECT_LT(ground.holdout.heldout_rms_px, 0.9 * plain.holdout.heldout_rms_px);
   EXPECT_LT(ground.holdout.f_spread_px, 0.5);
+}
+
+// Issue 15: the default degree-5 fit of every 7-frame fold reaches the 8-frame basin (the
+// continuation in degree; without it 5 of the 8 folds ended near (510, 418) px instead of
+// (521, 392) px), and the model chosen by the data holds out better than 0.09 px per axis.
+TEST(Tetra3RealFrames, FoldsReachTheEightFrameBasinAndTheChosenModelHoldsOut) {
+  if (!std::filesystem::exists(kFrameDir + "/2019-07-29T204726_Alt40_Azi45_Try1.tiff"))
+    GTEST_SKIP() << "shared tetra3 frames not found in " << kFrameDir;
+  const series::Manifest m = Tetra3Manifest(kFrameDir, ".tiff");
+  const catalog::Catalog cat = catalog::Catalog::Load(CatalogOptionsFor(m));
+  IdentifyOptions io;
+  io.num_threads = 2;
+  std::vector<int> frame_of_report;
+  const auto frames = CalibrationFrames(IdentifyFrames(m, cat, io), &frame_of_report);
+  ASSERT_EQ(frames.size(), 8u);
+  const camera::SensorGeometry sensor{1024, 768, 6.9};
+  calibrate::JointOptions o;  // the joint fit's defaults: degree 5, continuation in degree
+  const calibrate::CalibrationResult full = calibrate::CalibrateJoint(frames, sensor, 35.0, o);
+  const Eigen::Vector2d pp8 = full.camera.principal_point_px();
+  std::printf("8 frames, degree 5: x0 %.2f y0 %.2f px, f %.4f mm\n", pp8.x(), pp8.y(), full.camera.focal_length_mm);
+  for (size_t k = 0; k < frames.size(); ++k) {
+    std::vector<calibrate::CalibrationFrame> training = frames;
+    training.erase(training.begin() + k);
+    const calibrate::CalibrationResult fold = calibrate::CalibrateJoint(training, sensor, 35.0, o);
+    const Eigen::Vector2d pp = fold.camera.principal_point_px();
+    std::printf("  without %-14s x0 %.2f y0 %.2f px, f %.4f mm, RMS %.4f px\n", frames[k].frame_id.c_str(), pp.x(),
+                pp.y(), fold.camera.focal_length_mm, fold.fit.residual_rms_um / 6.9);
+    EXPECT_LT((pp - pp8).norm(), 4.0) << frames[k].frame_id;
+  }
+  calibrate::ModelSelectionOptions so;
+  so.refraction_allowed = true;  // no site
+  const calibrate::ModelSelection sel = calibrate::SelectJointModel(frames, sensor, 35.0, o, so);
+  for (const auto& line : calibrate::ModelSelectionLines(sel)) std::printf("%s\n", line.c_str());
+  ASSERT_GE(sel.chosen_candidate, 0);
+  EXPECT_EQ(sel.folds, 8);
+  EXPECT_LE(sel.candidates[sel.chosen_candidate].score, 0.090);
 }
 
 TEST(Tetra3RealFrames, JpegCopiesRunEndToEnd) {

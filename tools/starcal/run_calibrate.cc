@@ -12,6 +12,7 @@
 #include "starcal/calibrate/accuracy.h"
 #include "starcal/calibrate/ground_models.h"
 #include "starcal/calibrate/joint_calibration.h"
+#include "starcal/calibrate/model_selection.h"
 #include "starcal/calibrate/stepwise_calibration.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
@@ -42,6 +43,7 @@ struct CalibrateArgs {
   bool no_analyses = false;  // run: skip the series analyses
   AnalysisArgs analysis;     // run: options of the series analyses
   IdentifyArgs id;
+  CLI::App* app = nullptr;   // to tell the options given from the defaults
 };
 
 void AddCalibrateArgs(CLI::App* sub, CalibrateArgs* a) {
@@ -49,8 +51,11 @@ void AddCalibrateArgs(CLI::App* sub, CalibrateArgs* a) {
   sub->add_option("--out", a->out, "Output folder")->required();
   sub->add_option("--method", a->method, "joint (all frames at once, Ceres) or stepwise (the paper's steps)")
       ->check(CLI::IsMember({"joint", "stepwise"}))->capture_default_str();
-  sub->add_option("--distortion-degree", a->degree, "Degree of the distortion polynomials (0 = pinhole)")
-      ->check(CLI::Range(0, 8))->capture_default_str();
+  a->app = sub;
+  sub->add_option("--distortion-degree", a->degree,
+                  "Degree of the distortion polynomials (0 = pinhole; default: chosen by cross-validation over "
+                  "frames, with the ground models when none of --refraction, --sigma-floor-px, --pixel-phase is given)")
+      ->check(CLI::Range(0, 8));
   sub->add_option("--loss", a->loss, "Robust loss of the joint fit: huber, cauchy, none")
       ->check(CLI::IsMember({"huber", "cauchy", "none"}))->capture_default_str();
   sub->add_option("--outlier-sigma", a->outlier_sigma, "Reject stars beyond this many robust sigmas")
@@ -92,6 +97,22 @@ nlohmann::json CalibrateArgsJson(const CalibrateArgs& a) {
   return j;
 }
 
+// The model selection's options: the ground models chosen only when none is given, refraction only
+// without a site, the degree capped by the field fill of the frames' identified stars.
+calibrate::ModelSelectionOptions SelectionOptionsFor(const CLI::App& app, const series::Manifest& m,
+                                                     const camera::SensorGeometry& sensor,
+                                                     const std::vector<calibrate::CalibrationFrame>& frames) {
+  calibrate::ModelSelectionOptions s;
+  s.ground_models = !app.count("--refraction") && !app.count("--sigma-floor-px") && !app.count("--pixel-phase");
+  s.refraction_allowed = !m.site;
+  std::vector<Eigen::Vector2d> px;
+  for (const auto& f : frames)
+    for (const auto& st : f.stars) px.push_back(st.measured_px);
+  const analysis::FillGrid grid;
+  s.field_fill = analysis::FieldFill(analysis::CellsOfPoints(sensor, grid, px), grid);
+  return s;
+}
+
 // Leave-one-frame-out cross-validation: holdout.csv, holdout.json, holdout_stars.csv; prints a summary.
 void RunAndWriteHoldout(const std::vector<calibrate::CalibrationFrame>& frames, const pipeline::Calibrator& calibrator,
                         const std::string& out, double pitch_um) {
@@ -130,6 +151,10 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   const auto frames = pipeline::CalibrationFrames(reports, &frame_of_report);
   const camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
   const double f0 = pipeline::MeanIdentifiedFocalLengthMm(reports, m.camera.focal_length_mm);
+  // No --distortion-degree: the model chosen by the data (calibrate/model_selection.h), in every
+  // call (the hold-out's folds choose their own); `selection` keeps that of all frames.
+  std::optional<calibrate::ModelSelection> selection;
+  int degree = a.degree;
   const pipeline::Calibrator calibrator = [&](const std::vector<calibrate::CalibrationFrame>& fr) {
     if (a.method == "joint" || a.degree == 0) {
       calibrate::JointOptions o;
@@ -151,6 +176,11 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
       // One Ceres thread: its multi-threaded cost/gradient/Schur sums depend on the thread
       // schedule, which changed the last digits of calibration.json between --threads 1 and 2.
       o.num_threads = 1;
+      if (!a.app->count("--distortion-degree")) {
+        calibrate::ModelSelection s = calibrate::SelectJointModel(fr, sensor, f0, o, SelectionOptionsFor(*a.app, m, sensor, fr));
+        o = s.chosen;
+        if (!selection) selection = std::move(s), degree = o.distortion_degree;
+      }
       return calibrate::CalibrateJoint(fr, sensor, f0, o);
     }
     if (a.refraction == "estimate") throw OptionsError("--refraction estimate needs --method joint");
@@ -162,20 +192,31 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
     return calibrate::CalibrateStepwise(fr, sensor, f0, o);
   };
   const calibrate::CalibrationResult result = calibrator(frames);
+  if (selection) {
+    for (const auto& line : calibrate::ModelSelectionLines(*selection)) std::printf("%s\n", line.c_str());
+    for (const auto& w : selection->warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  }
   MakeDirectories(a.out);
   // `run`: the series analyses (docs/analyses.md) into <out>/analysis, before calibration.json,
   // which gets their temperature model.
   std::optional<analysis::AnalysisOutcome> analyses;
   if (full_run && !a.no_analyses) {
-    if (a.degree < 1)
+    if (degree < 1)
       std::fprintf(stderr, "analyses skipped: they need --distortion-degree >= 1\n");
     else
-      analyses = RunSeriesAnalyses(m, frames, result, f0, MakeAnalysisOptions(a.analysis, a.degree), a.out, a.id.quiet);
+      analyses = RunSeriesAnalyses(m, frames, result, f0, MakeAnalysisOptions(a.analysis, degree), a.out, a.id.quiet);
   }
   const std::vector<calibrate::FrameReport> out_reports = WithCalibrationOutcome(reports, result, frame_of_report);
   nlohmann::json options = CalibrateArgsJson(a);
   if (analyses) AddAnalysisArgsJson(a.analysis, &options);
+  if (selection) {  // the model used, as chosen
+    options["distortion_degree"] = degree;
+    options["sigma_floor_px"] = selection->chosen.sigma_floor_px;
+    options["pixel_phase"] = selection->chosen.pixel_phase_harmonics;
+    options["refraction"] = selection->chosen.refraction.estimate ? "estimate" : "none";
+  }
   nlohmann::json calibration = calibrate::CalibrationJson(result, frames, Provenance(CommandLine(), options, &m));
+  if (selection) calibration["fit"]["model_selection"] = calibrate::ModelSelectionJson(*selection);
   if (analyses && analyses->temperature_model)
     calibration["temperature_model"] = analysis::TemperatureModelJson(*analyses->temperature_model);
   if (analyses && analyses->colour_model) calibration["colour_model"] = *analyses->colour_model;
@@ -250,7 +291,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
       if (n == 0) continue;
       camera::CameraModel true_cam = truth.camera;
       true_cam.focal_length_mm = fsum / n;
-      const auto c = calibrate::CompareWithTruth(one, true_cam, true_att, std::max(1, a.degree));
+      const auto c = calibrate::CompareWithTruth(one, true_cam, true_att, std::max(1, degree));
       per_series.push_back({{"series", si.series}, {"frames", c.frames}, {"mapping_error_rms_um", c.mapping_rms_um},
                             {"mapping_error_max_um", c.mapping_max_um}, {"x0_error_um", c.x0_error_um},
                             {"y0_error_um", c.y0_error_um}, {"f_error_um", c.f_error_um}});

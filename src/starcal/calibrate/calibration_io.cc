@@ -156,6 +156,7 @@ json CalibrationJson(const CalibrationResult& r, const std::vector<CalibrationFr
   }
   json fit;
   fit["method"] = r.method;
+  fit["camera_definition"] = r.camera_definition;
   fit["observations"] = r.fit.observations;
   fit["rejected"] = r.fit.rejected;
   fit["residuals"] = r.fit.residuals;

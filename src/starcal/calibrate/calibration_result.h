@@ -17,8 +17,11 @@ namespace starcal::calibrate {
 struct CalibrationResult {
   std::string method;                       // "joint" or "stepwise"
   camera::CameraModel camera;               // gauge-fixed polynomial (or pinhole) model
-  // Parameter vector the covariance refers to: [u0_mm, v0_mm, f_mm, c_1 .. c_K] of the first
-  // (reference) series, c the free distortion coordinates (um, gauge.h). Empty if unknown.
+  // What `camera` is when there are several series (joint fit: the pooled camera; stepwise: the
+  // first series'), written as calibration.json fit.camera_definition.
+  std::string camera_definition = "single series";
+  // Parameter vector the covariance refers to: [u0_mm, v0_mm, f_mm, c_1 .. c_K] of `camera`,
+  // c the free distortion coordinates (um, gauge.h). Empty if unknown.
   std::vector<std::string> parameter_names;
   Eigen::VectorXd parameters;
   Eigen::MatrixXd covariance;               // of `parameters` (mm^2, um^2)

@@ -46,6 +46,7 @@ bool JointOptions::IsValid(std::string* error) const {
   if (min_stars_per_frame < 3) return fail("min stars per frame must be >= 3");
   if (max_iterations < 1) return fail("max iterations must be >= 1");
   if (num_threads < 1) return fail("threads must be >= 1");
+  if (!held_principal_point_mm.allFinite()) return fail("held principal point must be finite");
   return refraction.IsValid(error);
 }
 
@@ -66,6 +67,8 @@ CalibrationResult CalibrateJoint(const std::vector<CalibrationFrame>& frames,
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   };
   lap("setup");
+  if (options.degree_continuation)
+    for (int degree = 1; degree < options.distortion_degree; ++degree) solver.Fit(degree, 0);
   solver.Fit(options.distortion_degree, options.outlier_rounds);
   lap("fit");
   if (options.refraction.estimate) {

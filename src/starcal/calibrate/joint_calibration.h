@@ -3,6 +3,7 @@
 // point and focal length, one gauge-fixed polynomial distortion shared by all frames, and one
 // attitude per frame; robust loss, iterative outlier rejection and the parameter covariance.
 // Each star contributes the residual of star_cost.h.
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,15 @@ struct JointOptions {
   // Ground frames without a site: estimate one shared zenith and refraction law (off by default;
   // refraction_model.h). The result's `refraction` holds the estimate.
   RefractionFitOptions refraction;
+  // Continuation in degree: degrees 1 .. distortion_degree - 1 are fitted first (Huber loss, no
+  // rejection), each started from the converged one below, so that the principal point and f
+  // reach the basin of the full model instead of a local minimum near the start.
+  bool degree_continuation = true;
+  // Principal point held at held_principal_point_mm (sensor mm from the centre) in every series
+  // instead of fitted (data that cannot determine it: one frame, a small field; see
+  // model_selection.h). Its covariance rows are then zero.
+  bool hold_principal_point = false;
+  Eigen::Vector2d held_principal_point_mm = Eigen::Vector2d::Zero();
   bool IsValid(std::string* error) const;
 };
 

@@ -55,7 +55,8 @@ class JointSolver {
         else series_names_[0] = "all";
       }
     }
-    intrinsics_.assign(series_names_.size(), {0.0, 0.0, f0});
+    const Eigen::Vector2d pp0 = options.hold_principal_point ? options.held_principal_point_mm : Eigen::Vector2d::Zero();
+    intrinsics_.assign(series_names_.size(), {pp0.x(), pp0.y(), f0});
     quats_.resize(frames.size());
     frame_used_.assign(frames.size(), true);
     for (size_t i = 0; i < frames.size(); ++i) {
@@ -298,7 +299,10 @@ class JointSolver {
       }
     int group = 1;
     for (auto& in : intrinsics_)
-      if (problem.HasParameterBlock(in.data())) ordering->AddElementToGroup(in.data(), group++);
+      if (problem.HasParameterBlock(in.data())) {
+        ordering->AddElementToGroup(in.data(), group++);
+        if (options_.hold_principal_point) problem.SetManifold(in.data(), new ceres::SubsetManifold(3, {0, 1}));
+      }
     if (degree_ > 0 && problem.HasParameterBlock(coeffs_.data()))
       ordering->AddElementToGroup(coeffs_.data(), group++);
     if (refraction_active_ && problem.HasParameterBlock(zenith_.data())) {

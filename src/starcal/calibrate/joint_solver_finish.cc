@@ -61,6 +61,10 @@ void JointSolver::Finish(CalibrationResult* result) {
     ss_mm2 += (r * p.sigma_mm).squaredNorm();
     ++nobs;
   }
+  // A held principal point: no information and no variance (its rows decoupled below).
+  std::vector<int> held;
+  if (options_.hold_principal_point)
+    for (int s = 0; s < ns; ++s) held.insert(held.end(), {3 * s, 3 * s + 1});
   int used_frames = 0;
   Eigen::MatrixXd schur = c;
   std::vector<Eigen::Matrix3d> a_inv(nf, Eigen::Matrix3d::Zero());
@@ -70,35 +74,51 @@ void JointSolver::Finish(CalibrationResult* result) {
     a_inv[i] = a[i].inverse();
     schur -= b[i].transpose() * a_inv[i] * b[i];
   }
-  const int total_params = 3 * used_frames + np;
+  for (int i : held) {
+    schur.row(i).setZero();
+    schur.col(i).setZero();
+    schur(i, i) = 1.0;
+    for (size_t f = 0; f < nf; ++f) b[f].col(i).setZero();
+  }
+  const int total_params = 3 * used_frames + np - static_cast<int>(held.size());
   const int nres = 2 * nobs;
   const double uws = nres > total_params ? std::sqrt(chi2 / (nres - total_params)) : NAN;
   const double cov_scale = sigma_known_ ? 1.0 : uws * uws;
   Eigen::MatrixXd cov = schur.ldlt().solve(Eigen::MatrixXd::Identity(np, np)) * cov_scale;
+  for (int i : held) cov(i, i) = 0.0;
 
-  // The camera in the gauge of gauge.h (reference series = the first).
-  const auto& in0 = intrinsics_[0];
+  // The camera in the gauge of gauge.h. Several series: the pooled camera, x0, y0, f the
+  // frame-weighted mean of the series' (each series' own in result->series), its covariance
+  // propagated through that mean: T maps the solver's parameters to [x0, y0, f, c].
+  std::vector<double> weight(ns, 0.0);
+  for (const auto& fr : frames_) weight[series_index_.at(fr.series)] += 1.0 / nf;
+  std::array<double, 3> in0 = {0, 0, 0};
+  for (int s = 0; s < ns; ++s)
+    for (int i = 0; i < 3; ++i) in0[i] += weight[s] * intrinsics_[s][i];
   Eigen::VectorXd full;
   const int nd = nc ? num_dist_ : 0;  // distortion part of the coefficients; the rest: pixel phase
   if (nc) full = gauge_->FullFromFree(Eigen::Map<const Eigen::VectorXd>(coeffs_.data(), nd));
   auto camera_for = [&](int s) {
-    const auto& in = intrinsics_[s];
+    const auto& in = s < 0 ? in0 : intrinsics_[s];
     return nc ? camera::CameraModel::Polynomial(sensor_, in[2], {in[0], in[1]}, degree_, full)
               : camera::CameraModel::Pinhole(sensor_, in[2], {in[0], in[1]});
   };
-  result->camera = camera_for(0);
+  result->camera = camera_for(ns > 1 ? -1 : 0);
+  result->camera_definition = ns > 1 ? "pooled: frame-weighted mean of the per-series x0, y0, f (fit.series), "
+                                       "shared distortion"
+                                     : "single series";
   result->parameter_names = {"principal_point_u_mm", "principal_point_v_mm", "focal_length_mm"};
   result->parameters.resize(3 + nd);
   result->parameters.head<3>() = Eigen::Vector3d(in0[0], in0[1], in0[2]);
-  std::vector<int> idx = {0, 1, 2};
+  Eigen::MatrixXd t = Eigen::MatrixXd::Zero(3 + nd, np);
+  for (int s = 0; s < ns; ++s)
+    for (int i = 0; i < 3; ++i) t(i, 3 * s + i) = ns > 1 ? weight[s] : 1.0;
   for (int k = 0; k < nd; ++k) {
     result->parameter_names.push_back(fmt::format("distortion_free_{}_um", k + 1));
     result->parameters[3 + k] = coeffs_[k];
-    idx.push_back(3 * ns + k);
+    t(3 + k, 3 * ns + k) = 1.0;
   }
-  result->covariance.resize(3 + nd, 3 + nd);
-  for (int r = 0; r < 3 + nd; ++r)
-    for (int q = 0; q < 3 + nd; ++q) result->covariance(r, q) = cov(idx[r], idx[q]);
+  result->covariance = t * cov * t.transpose();
   if (nc) {
     const Eigen::MatrixXd g = gauge_->full_from_free();
     const Eigen::MatrixXd cf = g * cov.block(3 * ns, 3 * ns, nd, nd) * g.transpose();

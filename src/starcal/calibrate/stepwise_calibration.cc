@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -214,6 +215,16 @@ SeriesOutcome CalibrateSeries(const std::vector<CalibrationFrame>& all, const st
   out.intrinsics.sigma_u_mm = su / std::sqrt(nfr);
   out.intrinsics.sigma_v_mm = sv / std::sqrt(nfr);
   out.intrinsics.sigma_f_mm = sf / std::sqrt(static_cast<double>(fs.size()));
+  // One fitted frame: no scatter, so the frame's own least-squares 1-sigma (steps 1 and 2).
+  const auto first_ok = [](const std::vector<FrameFitResult>& fits) {
+    return std::find_if(fits.begin(), fits.end(), [](const FrameFitResult& r) { return r.ok; });
+  };
+  if (u0s.size() == 1) {
+    const auto it = first_ok(step1);
+    out.intrinsics.sigma_u_mm = std::sqrt(std::max(0.0, it->covariance(3, 3)));
+    out.intrinsics.sigma_v_mm = std::sqrt(std::max(0.0, it->covariance(4, 4)));
+  }
+  if (fs.size() == 1) out.intrinsics.sigma_f_mm = std::sqrt(std::max(0.0, first_ok(step2)->covariance(5, 5)));
   out.intrinsics.frames = static_cast<int>(nf);
   out.table["canonicalize_fit_rms_um"] = canon.fit_rms_um;
   return out;
@@ -269,6 +280,7 @@ CalibrationResult CalibrateStepwise(const std::vector<CalibrationFrame>& frames,
     n_unc += static_cast<int>(so.frames.size());
   }
   result.camera = outcomes.front().model;
+  if (outcomes.size() > 1) result.camera_definition = "first series (stepwise fits each series alone; all in fit.series)";
   result.parameter_names = {"principal_point_u_mm", "principal_point_v_mm", "focal_length_mm"};
   const auto& s0 = outcomes.front().intrinsics;
   result.parameters = Eigen::Vector3d(s0.principal_point_u_mm, s0.principal_point_v_mm, s0.focal_length_mm);

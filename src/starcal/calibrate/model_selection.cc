@@ -1,0 +1,413 @@
+#include "starcal/calibrate/model_selection.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "starcal/calibrate/fixed_camera_attitudes.h"
+#include "starcal/calibrate/ground_models.h"
+#include "starcal/calibrate/joint_solver.h"
+#include "starcal/camera/gauge.h"
+#include "starcal/core/error.h"
+
+namespace starcal::calibrate {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Held-out residuals of one fold: sum of squares (px^2, both axes) and kept stars.
+struct HeldOutSum {
+  double ss_px2 = 0.0;
+  int stars = 0;
+};
+
+// The camera of `frame`'s series in `cal` (its own x0, y0, f; the shared distortion).
+camera::CameraModel CameraOfSeries(const CalibrationResult& cal, const std::string& series) {
+  camera::CameraModel cam = cal.camera;
+  for (const auto& s : cal.series)
+    if (s.series == series) {
+      cam.principal_point_mm = {s.principal_point_u_mm, s.principal_point_v_mm};
+      cam.focal_length_mm = s.focal_length_mm;
+    }
+  return cam;
+}
+
+// Fits the attitudes of the held-out frames with `cal` fixed (its ground models applied first).
+HeldOutSum ScoreHeldOut(const CalibrationResult& cal, const std::vector<CalibrationFrame>& heldout,
+                        const ModelSelectionOptions& o) {
+  HeldOutSum sum;
+  const double pitch_um = cal.camera.sensor.pixel_pitch_um;
+  for (const auto& frame : heldout) {
+    CalibrationFrame f = frame;
+    ApplyGroundModels({cal.refraction, cal.pixel_phase}, &f);
+    const CalibrationResult t = SolveAttitudesWithFixedCamera({f}, CameraOfSeries(cal, f.series),
+                                                              o.heldout_outlier_sigma, o.heldout_sigma_floor_px);
+    const FrameSolution& s = t.frames.front();
+    if (!s.used) continue;
+    const double rms_px = s.residual_rms_um / pitch_um;
+    sum.ss_px2 += rms_px * rms_px * 2.0 * s.stars_used;
+    sum.stars += s.stars_used;
+  }
+  return sum;
+}
+
+JointOptions WithModel(JointOptions o, const ModelCandidate& m) {
+  o.distortion_degree = m.distortion_degree;
+  o.sigma_floor_px = m.sigma_floor_px;
+  o.pixel_phase_harmonics = m.pixel_phase_harmonics;
+  o.refraction.estimate = m.refraction;
+  return o;
+}
+
+std::string Describe(const ModelCandidate& m) {
+  std::string s = fmt::format("degree {}", m.distortion_degree);
+  if (m.sigma_floor_px > 0) s += fmt::format(", sigma floor {:g} px", m.sigma_floor_px);
+  if (m.pixel_phase_harmonics > 0) s += fmt::format(", pixel phase {}", m.pixel_phase_harmonics);
+  if (m.refraction) s += ", refraction estimated";
+  return s;
+}
+
+// The frames split into folds (frame i in fold i mod K) and the training / held-out sets.
+struct Folds {
+  std::vector<std::vector<CalibrationFrame>> training, heldout;
+};
+
+Folds MakeFolds(const std::vector<CalibrationFrame>& frames, int k) {
+  Folds f;
+  f.training.resize(k);
+  f.heldout.resize(k);
+  for (size_t i = 0; i < frames.size(); ++i)
+    for (int fold = 0; fold < k; ++fold)
+      (static_cast<int>(i) % k == fold ? f.heldout : f.training)[fold].push_back(frames[i]);
+  return f;
+}
+
+// Cross-validated score of one candidate, each fold calibrated by CalibrateJoint.
+CandidateScore CrossValidate(const Folds& folds, const ModelCandidate& m, const camera::SensorGeometry& sensor,
+                             double f0, const JointOptions& base, const ModelSelectionOptions& o) {
+  const auto t0 = Clock::now();
+  CandidateScore c;
+  c.model = m;
+  HeldOutSum total;
+  try {
+    for (size_t k = 0; k < folds.training.size(); ++k) {
+      const CalibrationResult cal = CalibrateJoint(folds.training[k], sensor, f0, WithModel(base, m));
+      const HeldOutSum s = ScoreHeldOut(cal, folds.heldout[k], o);
+      total.ss_px2 += s.ss_px2;
+      total.stars += s.stars;
+    }
+    c.ok = total.stars > 0;
+    if (!c.ok) c.reason = "no held-out star kept";
+  } catch (const SolveError& e) {
+    c.reason = e.what();
+  }
+  c.heldout_stars = total.stars;
+  c.score = c.ok ? std::sqrt(total.ss_px2 / (2.0 * total.stars)) : NAN;
+  c.seconds = SecondsSince(t0);
+  return c;
+}
+
+// Degrees 1 .. max in one continuation per fold (each degree started from the converged one
+// below, the stars' rejections reset per degree); scores of the degrees >= min.
+std::vector<CandidateScore> CrossValidateDegrees(const Folds& folds, const ModelCandidate& m, int min_degree,
+                                                 int max_degree, const camera::SensorGeometry& sensor, double f0,
+                                                 const JointOptions& base, const ModelSelectionOptions& o,
+                                                 double* median_unit_weight_sigma) {
+  const int n = max_degree - min_degree + 1;
+  std::vector<CandidateScore> out(n);
+  std::vector<HeldOutSum> sums(n);
+  std::vector<std::vector<double>> uws(n);
+  for (int i = 0; i < n; ++i) {
+    out[i].model = m;
+    out[i].model.distortion_degree = min_degree + i;
+    out[i].ok = true;
+  }
+  for (size_t k = 0; k < folds.training.size(); ++k) {
+    auto t0 = Clock::now();
+    try {
+      JointOptions jo = WithModel(base, m);
+      jo.distortion_degree = max_degree;
+      internal::JointSolver solver(folds.training[k], sensor, f0, jo);
+      for (int d = 1; d <= max_degree; ++d) {
+        for (auto& p : solver.stars_) p.used = true;
+        solver.Fit(d, d >= min_degree ? base.outlier_rounds : 0);
+        if (d < min_degree) continue;
+        if (m.refraction && d == min_degree) solver.FitRefraction(base.outlier_rounds);
+        CalibrationResult cal;
+        solver.Finish(&cal);
+        const HeldOutSum s = ScoreHeldOut(cal, folds.heldout[k], o);
+        sums[d - min_degree].ss_px2 += s.ss_px2;
+        sums[d - min_degree].stars += s.stars;
+        uws[d - min_degree].push_back(cal.fit.unit_weight_sigma);
+        out[d - min_degree].seconds += SecondsSince(t0);
+        t0 = Clock::now();
+      }
+    } catch (const SolveError& e) {
+      for (auto& c : out)
+        if (c.ok) {
+          c.ok = false;
+          c.reason = fmt::format("fold {}: {}", k, e.what());
+        }
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    out[i].heldout_stars = sums[i].stars;
+    if (out[i].ok && sums[i].stars == 0) {
+      out[i].ok = false;
+      out[i].reason = "no held-out star kept";
+    }
+    out[i].score = out[i].ok ? std::sqrt(sums[i].ss_px2 / (2.0 * sums[i].stars)) : NAN;
+    if (!uws[i].empty()) {
+      std::sort(uws[i].begin(), uws[i].end());
+      median_unit_weight_sigma[i] = uws[i][uws[i].size() / 2];
+    }
+  }
+  return out;
+}
+
+// BIC of every degree 1 .. max on all frames (one continuation).
+std::vector<CandidateScore> InformationCriterionDegrees(const std::vector<CalibrationFrame>& frames, int min_degree,
+                                                        int max_degree, const camera::SensorGeometry& sensor,
+                                                        double f0, const JointOptions& base) {
+  std::vector<CandidateScore> out;
+  JointOptions jo = base;
+  jo.distortion_degree = max_degree;
+  internal::JointSolver solver(frames, sensor, f0, jo);
+  auto t0 = Clock::now();
+  for (int d = 1; d <= max_degree; ++d) {
+    for (auto& p : solver.stars_) p.used = true;
+    solver.Fit(d, d >= min_degree ? base.outlier_rounds : 0);
+    if (d < min_degree) continue;
+    if (base.refraction.estimate && d == min_degree) solver.FitRefraction(base.outlier_rounds);
+    CalibrationResult cal;
+    solver.Finish(&cal);
+    CandidateScore c;
+    c.model = {d, base.sigma_floor_px, base.pixel_phase_harmonics, base.refraction.estimate};
+    const double n = cal.fit.residuals, p = cal.fit.parameters;
+    const double chi2 = cal.fit.unit_weight_sigma * cal.fit.unit_weight_sigma * (n - p);
+    c.parameters = cal.fit.parameters;
+    c.fit_rms_px = cal.fit.residual_rms_um / sensor.pixel_pitch_um;
+    c.ok = n > p && std::isfinite(chi2) && chi2 > 0;
+    c.reason = c.ok ? "" : fmt::format("{} residuals for {} parameters", n, p);
+    c.score = c.ok ? n * std::log(chi2 / n) + p * std::log(n) : NAN;
+    c.seconds = SecondsSince(t0);
+    t0 = Clock::now();
+    out.push_back(c);
+  }
+  return out;
+}
+
+// Index of the simplest candidate (first in `order`) within the tolerance of the best score.
+int SimplestNearBest(const std::vector<CandidateScore>& c, const std::vector<int>& order, SelectionCriterion criterion,
+                     const ModelSelectionOptions& o) {
+  int best = -1;
+  for (int i : order)
+    if (c[i].ok && (best < 0 || c[i].score < c[best].score)) best = i;
+  if (best < 0) return -1;
+  for (int i : order) {
+    if (!c[i].ok) continue;
+    const bool near = criterion == SelectionCriterion::kCrossValidation
+                          ? c[i].score <= c[best].score * (1.0 + o.min_relative_gain)
+                          : c[i].score <= c[best].score + o.min_bic_drop;
+    if (near) return i;
+  }
+  return best;
+}
+
+}  // namespace
+
+std::string SelectionCriterionName(SelectionCriterion criterion) {
+  return criterion == SelectionCriterion::kCrossValidation ? "cross_validation" : "information_criterion";
+}
+
+bool ModelSelectionOptions::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& m) {
+    if (error) *error = "model selection: " + m;
+    return false;
+  };
+  if (min_degree < 1 || max_degree > camera::PolynomialDistortion::kMaxDegree || min_degree > max_degree)
+    return fail(fmt::format("degrees must satisfy 1 <= min <= max <= {}", camera::PolynomialDistortion::kMaxDegree));
+  if (folds < 2) return fail("folds must be >= 2");
+  if (min_frames_for_cross_validation < 2) return fail("cross-validation needs at least 2 frames");
+  if (!(min_relative_gain >= 0) || !(min_bic_drop >= 0)) return fail("gains must be >= 0");
+  if (!(residuals_per_distortion_coordinate > 0)) return fail("residuals per coordinate must be > 0");
+  if (!(std::isnan(field_fill) || (field_fill >= 0 && field_fill <= 1))) return fail("field fill must be in [0, 1]");
+  if (max_degree_small_field < 1) return fail("small-field degree must be >= 1");
+  if (!(sigma_floor_candidate_px > 0) || pixel_phase_candidate_harmonics < 1) return fail("ground candidates must be > 0");
+  if (!(heldout_outlier_sigma >= 0) || !(heldout_sigma_floor_px >= 0)) return fail("held-out fit options must be >= 0");
+  return true;
+}
+
+ModelSelection SelectJointModel(const std::vector<CalibrationFrame>& frames, const camera::SensorGeometry& sensor,
+                                double f0, const JointOptions& base_in, const ModelSelectionOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw OptionsError(why);
+  if (!base_in.IsValid(&why)) throw OptionsError("joint calibration: " + why);
+  if (frames.empty()) throw SolveError("no identified frames to calibrate");
+  const auto t0 = Clock::now();
+  ModelSelection sel;
+  sel.frames = static_cast<int>(frames.size());
+  for (const auto& f : frames) sel.points += static_cast<int>(f.stars.size());
+  // The ground models start off when they are to be chosen; else the caller's are kept.
+  JointOptions base = base_in;
+  if (o.ground_models) {
+    base.refraction.estimate = false;
+    base.pixel_phase_harmonics = 0;
+    base.sigma_floor_px = 0.0;
+  }
+  // Observability: the principal point of one frame; the degree by the stars and the fill.
+  if (sel.frames < o.min_frames_free_principal_point) {
+    base.hold_principal_point = true;
+    base.held_principal_point_mm = Eigen::Vector2d::Zero();
+    sel.warnings.push_back(fmt::format(
+        "principal point held at the sensor centre ({:.1f}, {:.1f}) px: {} frame(s) cannot separate it from the "
+        "attitude and the distortion (its sigma is 0 by construction)",
+        (sensor.width_px - 1) / 2.0, (sensor.height_px - 1) / 2.0, sel.frames));
+  }
+  sel.degree_cap = o.min_degree;
+  for (int d = o.min_degree + 1; d <= o.max_degree; ++d)
+    if (2.0 * sel.points >= o.residuals_per_distortion_coordinate * camera::GaugeFixedPolynomial(d, sensor).num_free())
+      sel.degree_cap = d;
+  const int star_cap = sel.degree_cap;
+  const bool small_field = std::isfinite(o.field_fill) && o.field_fill < o.fill_for_any_degree;
+  if (small_field) sel.degree_cap = std::min(sel.degree_cap, std::max(o.min_degree, o.max_degree_small_field));
+  if (star_cap < o.max_degree)
+    sel.warnings.push_back(fmt::format("distortion degree capped at {} by the stars: {} stars give {} residuals, "
+                                       "{} per free distortion coordinate needed",
+                                       star_cap, sel.points, 2 * sel.points, o.residuals_per_distortion_coordinate));
+  if (small_field && sel.degree_cap < star_cap)
+    sel.warnings.push_back(fmt::format("distortion degree capped at {} by the field fill K_f = {:.3f} < {:g}",
+                                       sel.degree_cap, o.field_fill, o.fill_for_any_degree));
+  if (sel.points < o.target_points)
+    sel.warnings.push_back(fmt::format("missed target: {} identified stars, {} wanted", sel.points, o.target_points));
+  if (std::isfinite(o.field_fill) && o.field_fill < o.target_field_fill)
+    sel.warnings.push_back(fmt::format("missed target: field fill K_f = {:.3f}, {:g} wanted", o.field_fill,
+                                       o.target_field_fill));
+  const ModelCandidate plain{o.min_degree, base.sigma_floor_px, base.pixel_phase_harmonics, base.refraction.estimate};
+  if (sel.frames < o.min_frames_for_cross_validation) {
+    sel.criterion = SelectionCriterion::kInformationCriterion;
+    sel.warnings.push_back(fmt::format("missed target: {} frame(s), {} wanted for cross-validation: degree chosen "
+                                       "by BIC, ground models not estimated",
+                                       sel.frames, o.min_frames_for_cross_validation));
+    sel.candidates = InformationCriterionDegrees(frames, o.min_degree, sel.degree_cap, sensor, f0, base);
+    std::vector<int> order(sel.candidates.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    sel.chosen_candidate = SimplestNearBest(sel.candidates, order, sel.criterion, o);
+  } else {
+    sel.criterion = SelectionCriterion::kCrossValidation;
+    sel.folds = sel.frames <= o.leave_one_out_max_frames ? sel.frames : std::min(o.folds, sel.frames);
+    const Folds folds = MakeFolds(frames, sel.folds);
+    std::vector<double> uws(sel.degree_cap - o.min_degree + 1, NAN);
+    sel.candidates = CrossValidateDegrees(folds, plain, o.min_degree, sel.degree_cap, sensor, f0, base, o, uws.data());
+    std::vector<int> order(sel.candidates.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    sel.chosen_candidate = SimplestNearBest(sel.candidates, order, sel.criterion, o);
+    // Ground models, each kept when it lowers the held-out RMS by the minimum gain; then the
+    // neighbouring degrees again with them.
+    const bool unmodelled = sel.chosen_candidate >= 0 && uws[sel.chosen_candidate] > o.ground_models_min_unit_weight_sigma;
+    if (o.ground_models && unmodelled) {
+      const auto try_candidate = [&](const ModelCandidate& m, bool simpler) {
+        const CandidateScore c = CrossValidate(folds, m, sensor, f0, base, o);
+        sel.candidates.push_back(c);
+        const CandidateScore& best = sel.candidates[sel.chosen_candidate];
+        const double bound = best.score * (simpler ? 1.0 + o.min_relative_gain : 1.0 - o.min_relative_gain);
+        if (c.ok && c.score < bound) sel.chosen_candidate = static_cast<int>(sel.candidates.size()) - 1;
+      };
+      ModelCandidate m = sel.candidates[sel.chosen_candidate].model;
+      m.sigma_floor_px = o.sigma_floor_candidate_px;
+      try_candidate(m, false);
+      m = sel.candidates[sel.chosen_candidate].model;
+      m.pixel_phase_harmonics = o.pixel_phase_candidate_harmonics;
+      try_candidate(m, false);
+      if (o.refraction_allowed) {
+        m = sel.candidates[sel.chosen_candidate].model;
+        m.refraction = true;
+        try_candidate(m, false);
+      }
+      const ModelCandidate ground = sel.candidates[sel.chosen_candidate].model;
+      if (ground.sigma_floor_px > 0 || ground.pixel_phase_harmonics > 0 || ground.refraction) {
+        for (int step : {-1, +1}) {
+          m = ground;
+          m.distortion_degree += step;
+          if (m.distortion_degree < o.min_degree || m.distortion_degree > sel.degree_cap) continue;
+          try_candidate(m, step < 0);
+        }
+      }
+    }
+  }
+  if (sel.chosen_candidate < 0) {
+    std::string reasons;
+    for (const auto& c : sel.candidates) reasons += "; " + Describe(c.model) + ": " + c.reason;
+    throw SolveError("model selection: no candidate could be fitted" + reasons);
+  }
+  sel.chosen = WithModel(base_in, sel.candidates[sel.chosen_candidate].model);
+  sel.chosen.hold_principal_point = base.hold_principal_point;
+  sel.chosen.held_principal_point_mm = base.held_principal_point_mm;
+  sel.seconds = SecondsSince(t0);
+  return sel;
+}
+
+nlohmann::json ModelSelectionJson(const ModelSelection& s) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::json cands = nlohmann::json::array();
+  for (size_t i = 0; i < s.candidates.size(); ++i) {
+    const CandidateScore& c = s.candidates[i];
+    nlohmann::json j = {{"distortion_degree", c.model.distortion_degree},
+                        {"sigma_floor_px", c.model.sigma_floor_px},
+                        {"pixel_phase", c.model.pixel_phase_harmonics},
+                        {"refraction", c.model.refraction ? "estimate" : "none"},
+                        {"ok", c.ok},
+                        {"score", num(c.score)},
+                        {"seconds", c.seconds},
+                        {"chosen", static_cast<int>(i) == s.chosen_candidate}};
+    if (s.criterion == SelectionCriterion::kCrossValidation) {
+      j["heldout_rms_px"] = num(c.score);
+      j["heldout_stars"] = c.heldout_stars;
+    } else {
+      j["bic"] = num(c.score);
+      j["fit_rms_px"] = num(c.fit_rms_px);
+      j["parameters"] = c.parameters;
+    }
+    if (!c.ok) j["reason"] = c.reason;
+    cands.push_back(j);
+  }
+  return {{"criterion", SelectionCriterionName(s.criterion)},
+          {"folds", s.folds},
+          {"frames", s.frames},
+          {"points", s.points},
+          {"degree_cap", s.degree_cap},
+          {"principal_point_held", s.chosen.hold_principal_point},
+          {"chosen", cands.empty() || s.chosen_candidate < 0 ? nlohmann::json(nullptr) : cands[s.chosen_candidate]},
+          {"candidates", cands},
+          {"warnings", s.warnings},
+          {"seconds", s.seconds}};
+}
+
+std::vector<std::string> ModelSelectionLines(const ModelSelection& s) {
+  std::vector<std::string> lines;
+  const bool cv = s.criterion == SelectionCriterion::kCrossValidation;
+  lines.push_back(cv ? fmt::format("model selection: {}-fold cross-validation over {} frames in {:.2f} s "
+                                   "(held-out residual RMS per axis):",
+                                   s.folds, s.frames, s.seconds)
+                     : fmt::format("model selection: BIC over {} frame(s) in {:.2f} s:", s.frames, s.seconds));
+  for (size_t i = 0; i < s.candidates.size(); ++i) {
+    const CandidateScore& c = s.candidates[i];
+    const std::string mark = static_cast<int>(i) == s.chosen_candidate ? " <- chosen" : "";
+    if (!c.ok)
+      lines.push_back(fmt::format("  {}: not scored ({})", Describe(c.model), c.reason));
+    else if (cv)
+      lines.push_back(fmt::format("  {}: {:.4f} px over {} stars{}", Describe(c.model), c.score, c.heldout_stars, mark));
+    else
+      lines.push_back(fmt::format("  {}: BIC {:.1f} (fit RMS {:.4f} px, {} parameters){}", Describe(c.model), c.score,
+                                  c.fit_rms_px, c.parameters, mark));
+  }
+  return lines;
+}
+
+}  // namespace starcal::calibrate
