@@ -29,7 +29,7 @@ TEST(ModelSelection, FullSeriesPicksTheDegreeTheTruthNeeds) {
   const ModelSelection sel = SelectJointModel(s.frames, s.truth.sensor, 124.9, JointOptions(), o);
   for (const auto& line : ModelSelectionLines(sel)) std::printf("%s\n", line.c_str());
   EXPECT_EQ(sel.criterion, SelectionCriterion::kCrossValidation);
-  EXPECT_EQ(sel.folds, 4);
+  EXPECT_EQ(sel.folds, 3);
   EXPECT_EQ(sel.chosen.distortion_degree, 5);
   // The simulated sigmas are right: no ground model is tried (nothing unmodelled is left).
   EXPECT_EQ(sel.candidates.size(), 6u);

@@ -7,6 +7,7 @@
 
 #include "starcal/calibrate/joint_calibration.h"
 #include "starcal/calibrate/model_selection.h"
+#include "starcal/camera/mapping_error.h"
 #include "starcal/core/units.h"
 #include "starcal/pipeline/holdout.h"
 #include "starcal/pipeline/identify_frames.h"
@@ -166,6 +167,18 @@ TEST(Tetra3RealFrames, FoldsReachTheEightFrameBasinAndTheChosenModelHoldsOut) {
     std::printf("  without %-14s x0 %.2f y0 %.2f px, f %.4f mm, RMS %.4f px\n", frames[k].frame_id.c_str(), pp.x(),
                 pp.y(), fold.camera.focal_length_mm, fold.fit.residual_rms_um / 6.9);
     EXPECT_LT((pp - pp8).norm(), 4.0) << frames[k].frame_id;
+  }
+  // One frame alone: the principal point held, the degree capped; the mapping over the whole
+  // sensor within 1 px of the 8-frame calibration after the best rotation.
+  for (const auto& frame : frames) {
+    const calibrate::ModelSelection one = calibrate::SelectJointModel({frame}, sensor, 35.0, o, {});
+    const calibrate::CalibrationResult r = calibrate::CalibrateJoint({frame}, sensor, 35.0, one.chosen);
+    const camera::MappingErrorResult me = camera::MappingError(full.camera, r.camera);
+    std::printf("  %-14s alone: degree %d, %d stars, mapping vs 8 frames RMS %.3f px, max %.3f px\n",
+                frame.frame_id.c_str(), one.chosen.distortion_degree, r.fit.observations, me.rms_um / 6.9,
+                me.max_um / 6.9);
+    EXPECT_TRUE(one.chosen.hold_principal_point);
+    EXPECT_LT(me.max_um / 6.9, 1.0) << frame.frame_id;
   }
   calibrate::ModelSelectionOptions so;
   so.refraction_allowed = true;  // no site

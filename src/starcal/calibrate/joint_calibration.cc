@@ -67,8 +67,10 @@ CalibrationResult CalibrateJoint(const std::vector<CalibrationFrame>& frames,
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   };
   lap("setup");
+  // Continuation through the odd degrees >= 3 below the target (where the radial part of a
+  // lens' distortion lives): each started from the converged one below.
   if (options.degree_continuation)
-    for (int degree = 1; degree < options.distortion_degree; ++degree) solver.Fit(degree, 0);
+    for (int degree = 3; degree < options.distortion_degree; degree += 2) solver.Fit(degree, 0);
   solver.Fit(options.distortion_degree, options.outlier_rounds);
   lap("fit");
   if (options.refraction.estimate) {

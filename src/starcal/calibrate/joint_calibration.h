@@ -34,9 +34,9 @@ struct JointOptions {
   // Ground frames without a site: estimate one shared zenith and refraction law (off by default;
   // refraction_model.h). The result's `refraction` holds the estimate.
   RefractionFitOptions refraction;
-  // Continuation in degree: degrees 1 .. distortion_degree - 1 are fitted first (Huber loss, no
-  // rejection), each started from the converged one below, so that the principal point and f
-  // reach the basin of the full model instead of a local minimum near the start.
+  // Continuation in degree: the odd degrees 3, 5, .. below distortion_degree are fitted first
+  // (Huber loss, no rejection), each started from the converged one below, so that the principal
+  // point and f reach the basin of the full model instead of a local minimum near the start.
   bool degree_continuation = true;
   // Principal point held at held_principal_point_mm (sensor mm from the centre) in every series
   // instead of fitted (data that cannot determine it: one frame, a small field; see

@@ -85,9 +85,11 @@ class JointSolver {
     norm_radius_mm_ = sensor.NormalisationRadiusMm();
   }
 
-  // Runs a fit at the given distortion degree (0 = pinhole) with outlier rounds.
-  void Fit(int degree, int outlier_rounds) {
+  // Runs a fit at the given distortion degree (0 = pinhole) with outlier rounds; the free
+  // coefficients start at `start_coeffs` when given (of this degree's size), else at 0.
+  void Fit(int degree, int outlier_rounds, const std::vector<double>* start_coeffs = nullptr) {
     SetDegree(degree);
+    if (start_coeffs && start_coeffs->size() == coeffs_.size()) coeffs_ = *start_coeffs;
     for (int round = 0; round <= outlier_rounds; ++round) {
       SolveOnce();
       if (round == outlier_rounds || !RejectOutliers()) break;
@@ -133,6 +135,11 @@ class JointSolver {
     return e;
   }
   std::vector<std::array<double, 3>>& intrinsics() { return intrinsics_; }
+  const std::vector<double>& coeffs() const { return coeffs_; }
+  // The current attitude of frame i.
+  Eigen::Quaterniond Attitude(size_t i) const {
+    return Eigen::Quaterniond(quats_[i][0], quats_[i][1], quats_[i][2], quats_[i][3]).normalized();
+  }
 
   // Unwhitened residual (mm) of star k at the current solution.
   Eigen::Vector2d ResidualMm(size_t k) const {
@@ -146,6 +153,9 @@ class JointSolver {
   }
 
   void Finish(CalibrationResult* result);
+  // The current camera of each series, refraction and pixel-phase estimate only (no covariance,
+  // no per-star outputs): what a fixed-camera attitude fit needs.
+  void FinishCameras(CalibrationResult* result) const;
 
   // Residuals (um) of every star with the best pinhole model (no distortion): per-series
   // x0, y0, f and per-frame attitudes, alternating per-frame attitude fits and a linear fit

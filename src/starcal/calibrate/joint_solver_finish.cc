@@ -217,4 +217,30 @@ void JointSolver::Finish(CalibrationResult* result) {
   }
 }
 
+void JointSolver::FinishCameras(CalibrationResult* result) const {
+  const int nd = degree_ > 0 ? num_dist_ : 0;
+  Eigen::VectorXd full;
+  if (nd) full = gauge_->FullFromFree(Eigen::Map<const Eigen::VectorXd>(coeffs_.data(), nd));
+  result->series.clear();
+  for (size_t s = 0; s < intrinsics_.size(); ++s) {
+    SeriesIntrinsics si;
+    si.series = series_names_[s];
+    si.principal_point_u_mm = intrinsics_[s][0];
+    si.principal_point_v_mm = intrinsics_[s][1];
+    si.focal_length_mm = intrinsics_[s][2];
+    result->series.push_back(si);
+  }
+  const auto& in = intrinsics_[0];
+  result->camera = nd ? camera::CameraModel::Polynomial(sensor_, in[2], {in[0], in[1]}, degree_, full)
+                      : camera::CameraModel::Pinhole(sensor_, in[2], {in[0], in[1]});
+  result->refraction = Refraction();
+  result->pixel_phase = PixelPhaseCorrection();
+  const int kp = degree_ > 0 ? (num_free_ - num_dist_) / 2 : 0;
+  result->pixel_phase.estimated = kp > 0;
+  for (int h = 0; h < kp; ++h) {
+    result->pixel_phase.x_sin_px.push_back(coeffs_[num_dist_ + h]);
+    result->pixel_phase.y_sin_px.push_back(coeffs_[num_dist_ + kp + h]);
+  }
+}
+
 }  // namespace starcal::calibrate::internal

@@ -113,60 +113,69 @@ CandidateScore CrossValidate(const Folds& folds, const ModelCandidate& m, const 
   return c;
 }
 
-// Degrees 1 .. max in one continuation per fold (each degree started from the converged one
-// below, the stars' rejections reset per degree); scores of the degrees >= min.
-std::vector<CandidateScore> CrossValidateDegrees(const Folds& folds, const ModelCandidate& m, int min_degree,
-                                                 int max_degree, const camera::SensorGeometry& sensor, double f0,
+// Degrees 1 .. max: one continuation on all frames (each degree started from the converged one
+// below, the stars' rejections reset per degree); each fold then starts from the all-frames
+// solution of the degree (attitudes, intrinsics, distortion, rejections) and refits its training
+// frames in a few iterations (the problem is nearly linear there); scores of the degrees >= min.
+std::vector<CandidateScore> CrossValidateDegrees(const std::vector<CalibrationFrame>& frames, const Folds& folds,
+                                                 const ModelCandidate& m, int min_degree, int max_degree,
+                                                 const camera::SensorGeometry& sensor, double f0,
                                                  const JointOptions& base, const ModelSelectionOptions& o,
-                                                 double* median_unit_weight_sigma) {
-  const int n = max_degree - min_degree + 1;
+                                                 double* unit_weight_sigma) {
+  const int n = max_degree - min_degree + 1, k_folds = static_cast<int>(folds.training.size());
   std::vector<CandidateScore> out(n);
-  std::vector<HeldOutSum> sums(n);
-  std::vector<std::vector<double>> uws(n);
-  for (int i = 0; i < n; ++i) {
-    out[i].model = m;
-    out[i].model.distortion_degree = min_degree + i;
-    out[i].ok = true;
-  }
-  for (size_t k = 0; k < folds.training.size(); ++k) {
-    auto t0 = Clock::now();
+  JointOptions jo = WithModel(base, m);
+  jo.distortion_degree = max_degree;
+  internal::JointSolver all(frames, sensor, f0, jo);
+  std::vector<size_t> first_star(frames.size() + 1, 0);
+  for (size_t i = 0; i < frames.size(); ++i) first_star[i + 1] = first_star[i] + frames[i].stars.size();
+  JointOptions warm = jo;
+  warm.max_iterations = o.fold_max_iterations;
+  auto t0 = Clock::now();
+  for (int d = 1; d <= max_degree; ++d) {
+    for (auto& p : all.stars_) p.used = true;
+    all.Fit(d, d >= min_degree ? base.outlier_rounds : 0);
+    if (m.refraction && d == min_degree) all.FitRefraction(base.outlier_rounds);
+    if (d < min_degree) continue;
+    CandidateScore& c = out[d - min_degree];
+    c.model = m;
+    c.model.distortion_degree = d;
+    {
+      CalibrationResult cal;
+      all.Finish(&cal);
+      unit_weight_sigma[d - min_degree] = cal.fit.unit_weight_sigma;
+    }
+    HeldOutSum sum;
     try {
-      JointOptions jo = WithModel(base, m);
-      jo.distortion_degree = max_degree;
-      internal::JointSolver solver(folds.training[k], sensor, f0, jo);
-      for (int d = 1; d <= max_degree; ++d) {
-        for (auto& p : solver.stars_) p.used = true;
-        solver.Fit(d, d >= min_degree ? base.outlier_rounds : 0);
-        if (d < min_degree) continue;
-        if (m.refraction && d == min_degree) solver.FitRefraction(base.outlier_rounds);
+      for (int k = 0; k < k_folds; ++k) {
+        std::vector<CalibrationFrame> training;
+        std::vector<size_t> kept;  // indices into `all`'s stars, in the training solver's order
+        for (size_t i = 0; i < frames.size(); ++i)
+          if (static_cast<int>(i) % k_folds != k) {
+            training.push_back(frames[i]);
+            training.back().cam_from_icrs = all.Attitude(i);
+            for (size_t j = first_star[i]; j < first_star[i + 1]; ++j) kept.push_back(j);
+          }
+        internal::JointSolver fold(training, sensor, f0, m.refraction ? jo : warm);
+        if (fold.intrinsics().size() == all.intrinsics().size()) fold.intrinsics() = all.intrinsics();
+        for (size_t j = 0; j < kept.size(); ++j) fold.stars_[j].used = all.stars_[kept[j]].used;
+        fold.Fit(d, 0, &all.coeffs());
+        if (m.refraction) fold.FitRefraction(0);
         CalibrationResult cal;
-        solver.Finish(&cal);
+        fold.FinishCameras(&cal);
         const HeldOutSum s = ScoreHeldOut(cal, folds.heldout[k], o);
-        sums[d - min_degree].ss_px2 += s.ss_px2;
-        sums[d - min_degree].stars += s.stars;
-        uws[d - min_degree].push_back(cal.fit.unit_weight_sigma);
-        out[d - min_degree].seconds += SecondsSince(t0);
-        t0 = Clock::now();
+        sum.ss_px2 += s.ss_px2;
+        sum.stars += s.stars;
       }
+      c.ok = sum.stars > 0;
+      if (!c.ok) c.reason = "no held-out star kept";
     } catch (const SolveError& e) {
-      for (auto& c : out)
-        if (c.ok) {
-          c.ok = false;
-          c.reason = fmt::format("fold {}: {}", k, e.what());
-        }
+      c.reason = e.what();
     }
-  }
-  for (int i = 0; i < n; ++i) {
-    out[i].heldout_stars = sums[i].stars;
-    if (out[i].ok && sums[i].stars == 0) {
-      out[i].ok = false;
-      out[i].reason = "no held-out star kept";
-    }
-    out[i].score = out[i].ok ? std::sqrt(sums[i].ss_px2 / (2.0 * sums[i].stars)) : NAN;
-    if (!uws[i].empty()) {
-      std::sort(uws[i].begin(), uws[i].end());
-      median_unit_weight_sigma[i] = uws[i][uws[i].size() / 2];
-    }
+    c.heldout_stars = sum.stars;
+    c.score = c.ok ? std::sqrt(sum.ss_px2 / (2.0 * sum.stars)) : NAN;
+    c.seconds = SecondsSince(t0);
+    t0 = Clock::now();
   }
   return out;
 }
@@ -234,6 +243,7 @@ bool ModelSelectionOptions::IsValid(std::string* error) const {
   if (min_degree < 1 || max_degree > camera::PolynomialDistortion::kMaxDegree || min_degree > max_degree)
     return fail(fmt::format("degrees must satisfy 1 <= min <= max <= {}", camera::PolynomialDistortion::kMaxDegree));
   if (folds < 2) return fail("folds must be >= 2");
+  if (fold_max_iterations < 1) return fail("fold iterations must be >= 1");
   if (min_frames_for_cross_validation < 2) return fail("cross-validation needs at least 2 frames");
   if (!(min_relative_gain >= 0) || !(min_bic_drop >= 0)) return fail("gains must be >= 0");
   if (!(residuals_per_distortion_coordinate > 0)) return fail("residuals per coordinate must be > 0");
@@ -304,7 +314,8 @@ ModelSelection SelectJointModel(const std::vector<CalibrationFrame>& frames, con
     sel.folds = sel.frames <= o.leave_one_out_max_frames ? sel.frames : std::min(o.folds, sel.frames);
     const Folds folds = MakeFolds(frames, sel.folds);
     std::vector<double> uws(sel.degree_cap - o.min_degree + 1, NAN);
-    sel.candidates = CrossValidateDegrees(folds, plain, o.min_degree, sel.degree_cap, sensor, f0, base, o, uws.data());
+    sel.candidates =
+        CrossValidateDegrees(frames, folds, plain, o.min_degree, sel.degree_cap, sensor, f0, base, o, uws.data());
     std::vector<int> order(sel.candidates.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
     sel.chosen_candidate = SimplestNearBest(sel.candidates, order, sel.criterion, o);
