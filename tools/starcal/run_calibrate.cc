@@ -225,11 +225,12 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   const double pitch = m.camera.pixel_pitch_um;
   std::printf("%s calibration of %d frames (%d stars used, %d rejected) in %.2f s\n", result.method.c_str(),
               static_cast<int>(frames.size()), result.fit.observations, result.fit.rejected, result.fit.seconds);
-  const auto& s0 = result.series.front();
-  std::printf("  f  = %.6f mm +- %.3f um\n", result.camera.focal_length_mm, s0.sigma_f_mm * 1e3);
+  // 1-sigma (um) of the top-level camera's x0, y0, f (the pooled camera of several series).
+  const auto sigma_um = [&](int k) { return std::sqrt(std::max(0.0, result.covariance(k, k))) * 1e3; };
+  std::printf("  f  = %.6f mm +- %.3f um\n", result.camera.focal_length_mm, sigma_um(2));
   std::printf("  x0 = %.3f px (%+.2f um) +- %.3f um, y0 = %.3f px (%+.2f um) +- %.3f um\n",
-              result.camera.principal_point_px().x(), result.camera.principal_point_mm.x() * 1e3, s0.sigma_u_mm * 1e3,
-              result.camera.principal_point_px().y(), result.camera.principal_point_mm.y() * 1e3, s0.sigma_v_mm * 1e3);
+              result.camera.principal_point_px().x(), result.camera.principal_point_mm.x() * 1e3, sigma_um(0),
+              result.camera.principal_point_px().y(), result.camera.principal_point_mm.y() * 1e3, sigma_um(1));
   std::printf("  residual RMS %.4f um (%.4f px), expected %.4f um; without distortion %.4f um\n",
               result.fit.residual_rms_um, result.fit.residual_rms_um / pitch, result.fit.expected_rms_um,
               result.fit.residual_rms_uncorrected_um);
