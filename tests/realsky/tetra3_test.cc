@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <set>
 
 #include "starcal/calibrate/joint_calibration.h"
 #include "starcal/calibrate/model_selection.h"
@@ -171,7 +172,12 @@ TEST(Tetra3RealFrames, FoldsReachTheEightFrameBasinAndTheChosenModelHoldsOut) {
   // One frame alone: the principal point held, the degree capped; the mapping over the whole
   // sensor within 1 px of the 8-frame calibration after the best rotation.
   for (const auto& frame : frames) {
-    const calibrate::ModelSelection one = calibrate::SelectJointModel({frame}, sensor, 35.0, o, {});
+    calibrate::ModelSelectionOptions one_options;  // K_f of the frame's stars on 20 x 20 cells, as the CLI gives it
+    std::set<int> cells;
+    for (const auto& st : frame.stars)
+      cells.insert(static_cast<int>(st.measured_px.y() / 768 * 20) * 20 + static_cast<int>(st.measured_px.x() / 1024 * 20));
+    one_options.field_fill = cells.size() / 400.0;
+    const calibrate::ModelSelection one = calibrate::SelectJointModel({frame}, sensor, 35.0, o, one_options);
     const calibrate::CalibrationResult r = calibrate::CalibrateJoint({frame}, sensor, 35.0, one.chosen);
     const camera::MappingErrorResult me = camera::MappingError(full.camera, r.camera);
     std::printf("  %-14s alone: degree %d, %d stars, mapping vs 8 frames RMS %.3f px, max %.3f px\n",

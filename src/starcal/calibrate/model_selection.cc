@@ -248,7 +248,8 @@ bool ModelSelectionOptions::IsValid(std::string* error) const {
   if (!(min_relative_gain >= 0) || !(min_bic_drop >= 0)) return fail("gains must be >= 0");
   if (!(residuals_per_distortion_coordinate > 0)) return fail("residuals per coordinate must be > 0");
   if (!(std::isnan(field_fill) || (field_fill >= 0 && field_fill <= 1))) return fail("field fill must be in [0, 1]");
-  if (max_degree_small_field < 1) return fail("small-field degree must be >= 1");
+  if (max_degree_small_field < 1 || max_degree_tiny_field < 1) return fail("small-field degrees must be >= 1");
+  if (!(fill_for_cubic <= fill_for_any_degree)) return fail("fill_for_cubic must be <= fill_for_any_degree");
   if (!(sigma_floor_candidate_px > 0) || pixel_phase_candidate_harmonics < 1) return fail("ground candidates must be > 0");
   if (!(heldout_outlier_sigma >= 0) || !(heldout_sigma_floor_px >= 0)) return fail("held-out fit options must be >= 0");
   return true;
@@ -286,14 +287,18 @@ ModelSelection SelectJointModel(const std::vector<CalibrationFrame>& frames, con
       sel.degree_cap = d;
   const int star_cap = sel.degree_cap;
   const bool small_field = std::isfinite(o.field_fill) && o.field_fill < o.fill_for_any_degree;
-  if (small_field) sel.degree_cap = std::min(sel.degree_cap, std::max(o.min_degree, o.max_degree_small_field));
+  if (small_field) {
+    const int fill_cap = o.field_fill < o.fill_for_cubic ? o.max_degree_tiny_field : o.max_degree_small_field;
+    sel.degree_cap = std::min(sel.degree_cap, std::max(o.min_degree, fill_cap));
+  }
   if (star_cap < o.max_degree)
     sel.warnings.push_back(fmt::format("distortion degree capped at {} by the stars: {} stars give {} residuals, "
                                        "{} per free distortion coordinate needed",
                                        star_cap, sel.points, 2 * sel.points, o.residuals_per_distortion_coordinate));
   if (small_field && sel.degree_cap < star_cap)
     sel.warnings.push_back(fmt::format("distortion degree capped at {} by the field fill K_f = {:.3f} < {:g}",
-                                       sel.degree_cap, o.field_fill, o.fill_for_any_degree));
+                                       sel.degree_cap, o.field_fill,
+                                       o.field_fill < o.fill_for_cubic ? o.fill_for_cubic : o.fill_for_any_degree));
   if (sel.points < o.target_points)
     sel.warnings.push_back(fmt::format("missed target: {} identified stars, {} wanted", sel.points, o.target_points));
   if (std::isfinite(o.field_fill) && o.field_fill < o.target_field_fill)

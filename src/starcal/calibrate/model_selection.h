@@ -62,10 +62,15 @@ struct ModelSelectionOptions {
   double residuals_per_distortion_coordinate = 20.0;
   // Degree cap by the field fill K_f (SPEC section 1: 20 x 20 cells) of the frames' stars, when
   // the caller gives it (NaN = unknown: no cap): below fill_for_any_degree the degree is at most
-  // max_degree_small_field.
+  // max_degree_small_field, below fill_for_cubic at most max_degree_tiny_field.
   double field_fill = NAN;
   double fill_for_any_degree = 0.9;
   int max_degree_small_field = 3;
+  // Below fill_for_cubic (about one frame of a narrow field) the degree is at most
+  // max_degree_tiny_field: a cubic fitted there extrapolates by ~2 px at the corners (measured on
+  // one tetra3 frame, K_f 0.32: 1.92 px max vs the 8-frame calibration; degree 1: 0.88 px).
+  double fill_for_cubic = 0.5;
+  int max_degree_tiny_field = 1;
   // The SPEC's targets, named in the warnings when missed.
   double target_field_fill = 0.99;
   int target_points = 400;
