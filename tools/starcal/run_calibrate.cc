@@ -29,7 +29,7 @@ namespace {
 struct CalibrateArgs {
   std::string manifest, out, method = "joint", truth;
   std::string loss;              // empty: the method's default (joint: huber)
-  int degree = 5;
+  int degree = -1;               // < 0: joint: chosen by the data; stepwise: 5
   int stepwise_iterations = -1;  // < 0: the method's default (stepwise: 3)
   double outlier_sigma = 5.0;
   bool per_series = true;
@@ -41,15 +41,22 @@ struct CalibrateArgs {
   bool no_analyses = false;  // run: skip the series analyses
   AnalysisArgs analysis;     // run: options of the series analyses
   IdentifyArgs id;
+  CLI::App* app = nullptr;   // to tell the options given from the defaults
 };
 
+constexpr int kStepwiseDefaultDegree = 5;  // the paper's degree
+
 void AddCalibrateArgs(CLI::App* sub, CalibrateArgs* a) {
+  a->app = sub;
   sub->add_option("manifest", a->manifest, "Series manifest (JSON)")->required();
   sub->add_option("--out", a->out, "Output folder")->required();
   sub->add_option("--method", a->method, "joint (all frames at once, Ceres) or stepwise (the paper's steps)")
       ->check(CLI::IsMember({"joint", "stepwise"}))->capture_default_str();
-  sub->add_option("--distortion-degree", a->degree, "Degree of the distortion polynomials (0 = pinhole)")
-      ->check(CLI::Range(0, 8))->capture_default_str();
+  sub->add_option("--distortion-degree", a->degree,
+                  "Degree of the distortion polynomials (0 = pinhole; default: joint: chosen by cross-validation "
+                  "over frames, with the ground models when none of --refraction, --sigma-floor-px, --pixel-phase "
+                  "is given; stepwise: 5)")
+      ->check(CLI::Range(0, 8));
   sub->add_option("--loss", a->loss, "Robust loss of the joint fit: huber (default), cauchy, none")
       ->check(CLI::IsMember({"huber", "cauchy", "none"}));
   sub->add_option("--outlier-sigma", a->outlier_sigma, "Reject stars beyond this many robust sigmas")
@@ -80,7 +87,9 @@ void AddCalibrateArgs(CLI::App* sub, CalibrateArgs* a) {
 nlohmann::json CalibrateArgsJson(const CalibrateArgs& a) {
   nlohmann::json j = IdentifyArgsJson(a.id);
   j["method"] = a.method;
-  j["distortion_degree"] = a.degree;
+  if (a.degree >= 0) j["distortion_degree"] = a.degree;
+  else if (a.method == "stepwise") j["distortion_degree"] = kStepwiseDefaultDegree;
+  else j["distortion_degree"] = "chosen by the data";
   j["loss"] = a.loss.empty() ? "huber" : a.loss;
   j["outlier_sigma"] = a.outlier_sigma;
   j["stepwise_iterations"] = a.stepwise_iterations < 0 ? 3 : a.stepwise_iterations;
@@ -107,7 +116,10 @@ pipeline::RunOptions MakeRunOptions(const CalibrateArgs& a, bool full_run) {
   o.identify = MakeIdentifyOptions(a.id);
   pipeline::CalibrationOptions& c = o.calibration;
   c.method = a.method == "stepwise" ? pipeline::CalibrationMethod::kStepwise : pipeline::CalibrationMethod::kJoint;
-  c.distortion_degree = a.degree;
+  c.select_degree = a.degree < 0 && c.method == pipeline::CalibrationMethod::kJoint;
+  c.select_ground_models = c.select_degree && !a.app->count("--refraction") && !a.app->count("--sigma-floor-px") &&
+                           !a.app->count("--pixel-phase");
+  c.distortion_degree = a.degree >= 0 ? a.degree : kStepwiseDefaultDegree;
   if (!a.loss.empty())
     c.loss = a.loss == "cauchy" ? pipeline::RobustLoss::kCauchy
              : a.loss == "none" ? pipeline::RobustLoss::kNone
@@ -124,9 +136,9 @@ pipeline::RunOptions MakeRunOptions(const CalibrateArgs& a, bool full_run) {
   c.sigma_floor_px = a.sigma_floor_px;
   c.pixel_phase_harmonics = a.pixel_phase;
   o.holdout = a.holdout;
-  o.analyses = full_run && !a.no_analyses && a.degree >= 1;
+  o.analyses = full_run && !a.no_analyses && c.distortion_degree >= 1;
   if (o.analyses) {
-    o.analysis = MakeAnalysisOptions(a.analysis, a.degree);
+    o.analysis = MakeAnalysisOptions(a.analysis, c.distortion_degree);
     o.analysis_dir = a.out;
   }
   std::string why;
@@ -160,27 +172,39 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
       if (r.status != "ok") std::fprintf(stderr, "skipped frame %s: %s\n", r.frame_id.c_str(), r.reason.c_str());
     RequireIdentifiedFrame(reports, m.path);
   };
-  if (full_run && !a.no_analyses && a.degree < 1)
+  if (full_run && !a.no_analyses && a.degree == 0)
     std::fprintf(stderr, "analyses skipped: they need --distortion-degree >= 1\n");
   const pipeline::RunResult run = pipeline::Run(options, m, cat, hooks);
   for (const auto& w : run.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   const calibrate::CalibrationResult& result = run.calibration;
   const std::vector<calibrate::CalibrationFrame>& frames = run.frames;
   const std::vector<calibrate::FrameReport>& reports = run.reports;
+  if (run.model_selection)
+    for (const auto& line : calibrate::ModelSelectionLines(*run.model_selection)) std::printf("%s\n", line.c_str());
   MakeDirectories(a.out);
   if (run.analyses && !a.id.quiet) PrintAnalysesSummary(*run.analyses, a.out);
   nlohmann::json provenance_options = CalibrateArgsJson(a);
   if (run.analyses) AddAnalysisArgsJson(a.analysis, &provenance_options);
+  if (run.model_selection) {  // the model used, as chosen
+    const calibrate::JointOptions& chosen = run.model_selection->chosen;
+    provenance_options["distortion_degree"] = chosen.distortion_degree;
+    provenance_options["sigma_floor_px"] = chosen.sigma_floor_px;
+    provenance_options["pixel_phase"] = chosen.pixel_phase_harmonics;
+    provenance_options["refraction"] = chosen.refraction.estimate ? "estimate" : "none";
+  }
   pipeline::WriteRunOutputs(run, a.out, Provenance(CommandLine(), provenance_options, &m), m.camera.pixel_pitch_um);
   const double pitch = m.camera.pixel_pitch_um;
   const camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
   std::printf("%s calibration of %d frames (%d stars used, %d rejected) in %.2f s\n", result.method.c_str(),
               static_cast<int>(frames.size()), result.fit.observations, result.fit.rejected, result.fit.seconds);
-  const auto& s0 = result.series.front();
-  std::printf("  f  = %.6f mm +- %.3f um\n", result.camera.focal_length_mm, s0.sigma_f_mm * 1e3);
+  // 1-sigma (um) of the top-level camera's x0, y0, f (the pooled camera of several series).
+  const auto sigma_um = [&](int k) {
+    return k < result.covariance.rows() ? std::sqrt(std::max(0.0, result.covariance(k, k))) * 1e3 : 0.0;
+  };
+  std::printf("  f  = %.6f mm +- %.3f um\n", result.camera.focal_length_mm, sigma_um(2));
   std::printf("  x0 = %.3f px (%+.2f um) +- %.3f um, y0 = %.3f px (%+.2f um) +- %.3f um\n",
-              result.camera.principal_point_px().x(), result.camera.principal_point_mm.x() * 1e3, s0.sigma_u_mm * 1e3,
-              result.camera.principal_point_px().y(), result.camera.principal_point_mm.y() * 1e3, s0.sigma_v_mm * 1e3);
+              result.camera.principal_point_px().x(), result.camera.principal_point_mm.x() * 1e3, sigma_um(0),
+              result.camera.principal_point_px().y(), result.camera.principal_point_mm.y() * 1e3, sigma_um(1));
   std::printf("  residual RMS %.4f um (%.4f px), expected %.4f um; without distortion %.4f um\n",
               result.fit.residual_rms_um, result.fit.residual_rms_um / pitch, result.fit.expected_rms_um,
               result.fit.residual_rms_uncorrected_um);
@@ -211,7 +235,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   }
   if (truth) {
     const pipeline::RunTruthComparison comparison =
-        pipeline::CompareRunWithTruth(result, frames, *truth, a.degree, a.truth);
+        pipeline::CompareRunWithTruth(result, frames, *truth, run.distortion_degree, a.truth);
     WriteFileAtomic(a.out + "/accuracy.json", pipeline::AccuracyJson(comparison, result).dump(2) + "\n");
     const calibrate::TruthComparison& cmp = comparison.pooled;
     std::printf("  vs truth: mapping error RMS %.4f um, max %.4f um; attitude error RMS (x, y, z) = "

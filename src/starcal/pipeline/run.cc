@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "starcal/analysis/field_fill.h"
 #include "starcal/astrometry/utc_time.h"
 #include "starcal/calibrate/joint_calibration.h"
 #include "starcal/calibrate/stepwise_calibration.h"
@@ -61,7 +62,13 @@ bool CalibrationOptions::IsValid(std::string* error) const {
     if (!refraction_zenith_start_icrs->allFinite() || std::abs(refraction_zenith_start_icrs->norm() - 1.0) > 1e-9)
       return Fail(error, "the refraction zenith start must be a unit vector");
   }
+  if (select_ground_models) {
+    if (!select_degree) return Fail(error, "the ground models are chosen together with the degree");
+    if (sigma_floor_px > 0 || pixel_phase_harmonics > 0 || refraction != RefractionMode::kNone)
+      return Fail(error, "the ground models are either chosen by the data or given, not both");
+  }
   if (method == CalibrationMethod::kStepwise) {
+    if (select_degree) return Fail(error, "the model choice by the data is for the joint method; give the stepwise degree");
     // What the paper's steps do not have is refused, not silently replaced by the joint fit.
     if (distortion_degree < 1)
       return Fail(error, "the stepwise method fits the distortion in its step 4: it needs distortion degree >= 1 "
@@ -89,7 +96,28 @@ bool RunOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Calibrator MakeCalibrator(const CalibrationOptions& o, const series::Manifest& m, double focal_start_mm) {
+namespace {
+
+// The model selection's options: the ground models chosen only when none is given, refraction only
+// without a site, the degree capped by the field fill of the frames' identified stars.
+calibrate::ModelSelectionOptions SelectionOptionsFor(const CalibrationOptions& o, bool has_site,
+                                                     const camera::SensorGeometry& sensor,
+                                                     const std::vector<calibrate::CalibrationFrame>& frames) {
+  calibrate::ModelSelectionOptions s;
+  s.ground_models = o.select_ground_models;
+  s.refraction_allowed = !has_site;
+  std::vector<Eigen::Vector2d> px;
+  for (const auto& f : frames)
+    for (const auto& st : f.stars) px.push_back(st.measured_px);
+  const analysis::FillGrid grid;
+  s.field_fill = analysis::FieldFill(analysis::CellsOfPoints(sensor, grid, px), grid);
+  return s;
+}
+
+}  // namespace
+
+Calibrator MakeCalibrator(const CalibrationOptions& o, const series::Manifest& m, double focal_start_mm,
+                          std::shared_ptr<std::optional<calibrate::ModelSelection>> first_selection) {
   std::string why;
   if (!o.IsValid(&why)) throw OptionsError(why);
   if (o.refraction == RefractionMode::kEstimate && m.site)
@@ -108,8 +136,17 @@ Calibrator MakeCalibrator(const CalibrationOptions& o, const series::Manifest& m
     // One Ceres thread: its multi-threaded cost/gradient/Schur sums depend on the thread
     // schedule, which changed the last digits of calibration.json between --threads 1 and 2.
     j.num_threads = 1;
-    return [sensor, focal_start_mm, j](const std::vector<calibrate::CalibrationFrame>& frames) {
-      return calibrate::CalibrateJoint(frames, sensor, focal_start_mm, j);
+    if (!o.select_degree)
+      return [sensor, focal_start_mm, j](const std::vector<calibrate::CalibrationFrame>& frames) {
+        return calibrate::CalibrateJoint(frames, sensor, focal_start_mm, j);
+      };
+    const bool has_site = m.site.has_value();
+    return [sensor, focal_start_mm, j, o, has_site, first_selection](const std::vector<calibrate::CalibrationFrame>& frames) {
+      calibrate::ModelSelection s =
+          calibrate::SelectJointModel(frames, sensor, focal_start_mm, j, SelectionOptionsFor(o, has_site, sensor, frames));
+      const calibrate::JointOptions chosen = s.chosen;
+      if (first_selection && !*first_selection) *first_selection = std::move(s);
+      return calibrate::CalibrateJoint(frames, sensor, focal_start_mm, chosen);
     };
   }
   calibrate::StepwiseOptions s;
@@ -142,6 +179,7 @@ nlohmann::json RunResult::CalibrationJson(const nlohmann::json& provenance) cons
   if (analyses && analyses->temperature_model)
     j["temperature_model"] = analysis::TemperatureModelJson(*analyses->temperature_model);
   if (analyses && analyses->colour_model) j["colour_model"] = *analyses->colour_model;
+  if (model_selection) j["fit"]["model_selection"] = calibrate::ModelSelectionJson(*model_selection);
   return j;
 }
 
@@ -157,11 +195,17 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
   if (hooks.on_identified) hooks.on_identified(identified);
   out.frames = CalibrationFrames(identified, &out.frame_of_report);
   out.focal_start_mm = MeanIdentifiedFocalLengthMm(identified, manifest.camera.focal_length_mm);
-  const Calibrator calibrator = MakeCalibrator(options.calibration, manifest, out.focal_start_mm);
+  auto selection = std::make_shared<std::optional<calibrate::ModelSelection>>();
+  const Calibrator calibrator = MakeCalibrator(options.calibration, manifest, out.focal_start_mm, selection);
   out.calibration = calibrator(out.frames);
+  out.model_selection = *selection;
+  out.distortion_degree = out.model_selection ? out.model_selection->chosen.distortion_degree
+                                              : options.calibration.distortion_degree;
+  if (out.model_selection) out.warnings.insert(out.warnings.end(), out.model_selection->warnings.begin(),
+                                               out.model_selection->warnings.end());
   out.reports = WithCalibrationOutcome(identified, out.calibration, out.frame_of_report);
   if (options.analyses) {
-    if (options.calibration.distortion_degree < 1) {
+    if (out.distortion_degree < 1) {
       out.warnings.push_back("analyses skipped: they need distortion degree >= 1");
     } else {
       analysis::AnalysisInput in;
@@ -170,7 +214,7 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
       in.focal_start_mm = out.focal_start_mm;
       in.contexts = FrameContexts(manifest, out.frames);
       analysis::AnalysisOptions ao = options.analysis;
-      ao.series_fit.distortion_degree = options.calibration.distortion_degree;
+      ao.series_fit.distortion_degree = out.distortion_degree;
       out.analyses = analysis::RunAnalyses(in, ao, options.analysis_dir);
     }
   }

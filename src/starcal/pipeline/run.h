@@ -4,6 +4,7 @@
 // leave-one-frame-out hold-out, returning typed results. The CLI (`starcal calibrate|run`) only
 // parses options, reads the manifest and the catalogue, calls Run and writes the files.
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "starcal/calibrate/calibration_frame.h"
 #include "starcal/calibrate/calibration_io.h"
 #include "starcal/calibrate/calibration_result.h"
+#include "starcal/calibrate/model_selection.h"
 #include "starcal/catalog/catalog.h"
 #include "starcal/pipeline/holdout.h"
 #include "starcal/pipeline/identify_frames.h"
@@ -53,6 +55,14 @@ struct CalibrationOptions {
   std::optional<Eigen::Vector3d> refraction_zenith_start_icrs;
   double sigma_floor_px = 0.0;               // joint only: per-star sigma floor (px)
   int pixel_phase_harmonics = 0;             // joint only: centroid pixel-phase harmonics per axis
+  // Joint only: the distortion degree chosen by the data (calibrate/model_selection.h: K-fold
+  // cross-validation over frames, an information criterion for few frames, capped by the stars
+  // and the field fill) instead of distortion_degree; each hold-out fold chooses its own.
+  bool select_degree = false;
+  // With select_degree: also choose the ground models (sigma floor, pixel phase, and the
+  // refraction estimate for frames without a site); sigma_floor_px, pixel_phase_harmonics and
+  // refraction must then be left at their defaults.
+  bool select_ground_models = false;
   bool IsValid(std::string* error) const;
 };
 
@@ -88,6 +98,9 @@ struct RunResult {
   calibrate::CalibrationResult calibration;
   std::optional<analysis::AnalysisOutcome> analyses;
   std::optional<HoldoutSummary> holdout;
+  // The model choice of the all-frames calibration (CalibrationOptions::select_degree).
+  std::optional<calibrate::ModelSelection> model_selection;
+  int distortion_degree = 0;                        // the degree calibrated (chosen or given)
   std::vector<std::string> warnings;                // what was skipped or held, one line each
 
   // calibration.json (SPEC section 5): the calibration with the analyses' temperature and
@@ -96,9 +109,11 @@ struct RunResult {
 };
 
 // The calibrator the options describe, for frames of `manifest`'s camera starting at
-// focal_start_mm. Throws OptionsError for options the manifest rules out (refraction estimate
-// with a site).
-Calibrator MakeCalibrator(const CalibrationOptions& options, const series::Manifest& manifest, double focal_start_mm);
+// focal_start_mm. With select_degree every call chooses its model first; the first call's
+// choice is kept in *first_selection (may be null). Throws OptionsError for options the
+// manifest rules out (refraction estimate with a site).
+Calibrator MakeCalibrator(const CalibrationOptions& options, const series::Manifest& manifest, double focal_start_mm,
+                          std::shared_ptr<std::optional<calibrate::ModelSelection>> first_selection = nullptr);
 
 // The identification reports with the calibration's outcome per frame (solution; status
 // "rejected" with the reason for frames the fit did not use).
