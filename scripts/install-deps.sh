@@ -5,7 +5,7 @@ packages=(
   build-essential cmake pkg-config
   clang libclang-rt-14-dev
   libeigen3-dev libceres-dev liberfa-dev nlohmann-json3-dev libcli11-dev libfmt-dev
-  libcfitsio-dev libtiff-dev libpng-dev libjpeg-dev zlib1g-dev
+  libcfitsio-dev libtiff-dev libpng-dev libjpeg-dev zlib1g-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   stellarium-data
   chromium

@@ -1,7 +1,10 @@
 // Field fill K_f and frame selection against brute force and analytic expectations.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <numeric>
 #include <random>
 
 #include "starcal/analysis/field_fill.h"
@@ -58,6 +61,131 @@ int BruteForceMinimum(const std::vector<std::vector<int>>& cells, const std::vec
     if (c >= needed_cells && p >= needed_points) best = k;
   }
   return best;
+}
+
+// The exact search as it was before the bitset cover (commit ac52eb7), kept as the reference:
+// on every case where it completes, the new search must select the same frames.
+struct OldSearch {
+  const std::vector<std::vector<int>>* cells;
+  const std::vector<int>* points;
+  std::vector<int> order;        // frames by decreasing cell count
+  int needed_cells = 0, needed_points = 0, max_frames = 0;
+  long long nodes = 0, node_limit = 0;
+  bool aborted = false;
+  std::vector<int> cover;        // cover count per cell
+  std::vector<int> chosen, best;
+
+  // Depth-first: choose frames from order[start..] while the subset has < max_frames frames.
+  bool Dfs(size_t start, int covered, int pts) {
+    if (covered >= needed_cells && pts >= needed_points) {
+      best = chosen;
+      return true;
+    }
+    if (static_cast<int>(chosen.size()) >= max_frames) return false;
+    if (++nodes > node_limit) {
+      aborted = true;
+      return false;
+    }
+    const int slots = max_frames - static_cast<int>(chosen.size());
+    // Bound: the `slots` largest remaining cell counts and point counts (order is by cells).
+    int cell_bound = covered, point_bound = pts;
+    std::vector<int> rem_points;
+    for (size_t k = start; k < order.size(); ++k) rem_points.push_back((*points)[order[k]]);
+    for (int s = 0; s < slots && start + s < order.size(); ++s) cell_bound += (*cells)[order[start + s]].size();
+    std::partial_sort(rem_points.begin(), rem_points.begin() + std::min<size_t>(slots, rem_points.size()),
+                      rem_points.end(), std::greater<int>());
+    for (int s = 0; s < slots && s < static_cast<int>(rem_points.size()); ++s) point_bound += rem_points[s];
+    if (cell_bound < needed_cells || point_bound < needed_points) return false;
+    for (size_t k = start; k < order.size(); ++k) {
+      const int f = order[k];
+      int gain = 0;
+      for (int c : (*cells)[f]) gain += cover[c]++ == 0;
+      chosen.push_back(f);
+      const bool ok = Dfs(k + 1, covered + gain, pts + (*points)[f]);
+      chosen.pop_back();
+      for (int c : (*cells)[f]) --cover[c];
+      if (ok || aborted) return ok;
+      // Prune: the remaining frames have no more cells than this one, so the bound above is
+      // rechecked at the next level.
+    }
+    return false;
+  }
+};
+
+
+struct OldOutcome {
+  std::vector<int> frames;  // ascending
+  bool proven = true;
+};
+
+OldOutcome OldSelectFrames(const std::vector<std::vector<int>>& cells, const std::vector<int>& points,
+                           std::vector<int> greedy, int needed, int min_points, long long node_limit) {
+  OldSearch s;
+  s.cells = &cells;
+  s.points = &points;
+  s.order.resize(cells.size());
+  std::iota(s.order.begin(), s.order.end(), 0);
+  std::stable_sort(s.order.begin(), s.order.end(), [&](int a, int b) { return cells[a].size() > cells[b].size(); });
+  s.needed_cells = needed;
+  s.needed_points = min_points;
+  s.node_limit = node_limit;
+  s.cover.assign(400, 0);
+  OldOutcome out;
+  out.frames = greedy;
+  for (int k = static_cast<int>(greedy.size()) - 1; k >= 1; --k) {
+    s.max_frames = k;
+    s.best.clear();
+    if (s.Dfs(0, 0, 0)) {
+      out.frames = s.best;
+      continue;
+    }
+    out.proven = !s.aborted;
+    break;
+  }
+  std::sort(out.frames.begin(), out.frames.end());
+  return out;
+}
+
+// Random frames on a 20 x 20 grid: each frame's stars fill a random sub-rectangle of the field
+// (a pointing), so frames overlap as in a rotation series.
+void RandomPointings(std::mt19937_64* rng, int n, std::vector<std::vector<int>>* cells, std::vector<int>* points) {
+  std::uniform_int_distribution<int> corner(0, 12), extent(6, 14), stars(20, 300);
+  cells->assign(n, {});
+  points->assign(n, 0);
+  for (int i = 0; i < n; ++i) {
+    const int c0 = corner(*rng), r0 = corner(*rng), w = extent(*rng), h = extent(*rng);
+    std::uniform_int_distribution<int> col(c0, std::min(19, c0 + w)), row(r0, std::min(19, r0 + h));
+    (*points)[i] = stars(*rng);
+    for (int k = 0; k < (*points)[i]; ++k) (*cells)[i].push_back(row(*rng) * 20 + col(*rng));
+    std::sort((*cells)[i].begin(), (*cells)[i].end());
+    (*cells)[i].erase(std::unique((*cells)[i].begin(), (*cells)[i].end()), (*cells)[i].end());
+  }
+}
+
+TEST(FrameSelection, SameSelectionsAsTheOldSearchWhereItCompletes) {
+  std::mt19937_64 rng(2026);
+  int compared = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::vector<std::vector<int>> cells;
+    std::vector<int> points;
+    RandomPointings(&rng, 24 + trial % 17, &cells, &points);
+    SelectionOptions o;
+    o.target_fill = trial % 2 ? 0.9 : 0.97;
+    o.min_points = 400 + 50 * (trial % 5);
+    o.search_node_limit = 2000000;
+    const Selection now = SelectFrames(cells, points, FillGrid{}, o);
+    if (!now.reached) continue;
+    const int needed = static_cast<int>(std::ceil(o.target_fill * 400 - 1e-9));
+    // The greedy pass is unchanged; its frames in the order chosen are needed only for their count.
+    const OldOutcome old = OldSelectFrames(cells, points, std::vector<int>(now.greedy_frames, -1), needed,
+                                           o.min_points, o.search_node_limit);
+    if (!old.proven) continue;
+    ++compared;
+    EXPECT_TRUE(now.proven_minimal) << trial;
+    if (static_cast<int>(old.frames.size()) < now.greedy_frames) EXPECT_EQ(now.frames, old.frames) << "trial " << trial;
+    else EXPECT_EQ(static_cast<int>(now.frames.size()), now.greedy_frames) << "trial " << trial;
+  }
+  EXPECT_GE(compared, 30);
 }
 
 TEST(FrameSelection, FewestFramesEqualsBruteForce) {

@@ -1,4 +1,5 @@
 #include "analysis_args.h"
+#include "step_progress.h"
 
 #include <cstdio>
 #include <map>
@@ -99,7 +100,10 @@ analysis::AnalysisOutcome RunSeriesAnalyses(const series::Manifest& m,
     }
     in.contexts.push_back(c);
   }
-  analysis::AnalysisOutcome outcome = analysis::RunAnalyses(in, options, out);
+  analysis::AnalysisOutcome outcome = [&] {
+    StepProgress step("analyses", quiet);
+    return analysis::RunAnalyses(in, options, out);
+  }();
   if (!quiet) {
     std::printf("series analyses (%s/analysis/summary.json):\n", out.c_str());
     for (const auto& [name, block] : outcome.summary["analyses"].items()) {

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "starcal/core/atomic_file.h"
+#include "starcal/core/file_checksum.h"
 
 namespace starcal::cli {
 
@@ -38,13 +39,16 @@ nlohmann::json Provenance(const std::vector<std::string>& argv, const nlohmann::
   p["command_line"] = argv;
   p["options"] = options;
   if (manifest) {
-    nlohmann::json inputs = nlohmann::json::object();
-    inputs[manifest->path] = FileChecksum(manifest->path);
+    // XXH3-64 of every input file (core/atomic_file.h), hashed on all cores.
+    std::vector<std::string> paths = {manifest->path};
     for (const auto& f : manifest->frames) {
       for (const std::string* path : {&f.detections_path, &f.image_path})
-        if (!path->empty() && std::filesystem::exists(*path)) inputs[*path] = FileChecksum(*path);
+        if (!path->empty() && std::filesystem::exists(*path)) paths.push_back(*path);
     }
-    p["inputs"] = inputs;
+    const std::vector<std::string> sums = FileChecksums(paths);
+    nlohmann::json inputs = nlohmann::json::object();
+    for (size_t k = 0; k < paths.size(); ++k) inputs[paths[k]] = sums[k];
+    p["input_checksums_xxh3_64"] = inputs;
   }
   return p;
 }

@@ -7,6 +7,7 @@
 #include "analysis_args.h"
 #include "commands.h"
 #include "common.h"
+#include "step_progress.h"
 #include "identify_args.h"
 #include "starcal/analysis/field_fill.h"
 #include "starcal/calibrate/accuracy.h"
@@ -94,8 +95,16 @@ nlohmann::json CalibrateArgsJson(const CalibrateArgs& a) {
 
 // Leave-one-frame-out cross-validation: holdout.csv, holdout.json, holdout_stars.csv; prints a summary.
 void RunAndWriteHoldout(const std::vector<calibrate::CalibrationFrame>& frames, const pipeline::Calibrator& calibrator,
-                        const std::string& out, double pitch_um) {
-  const pipeline::HoldoutSummary h = pipeline::RunHoldout(frames, calibrator);
+                        const std::string& out, double pitch_um, bool quiet) {
+  ProgressPrinter progress("hold-out", quiet);
+  int folds_done = 0;
+  const int folds = static_cast<int>(frames.size());
+  const pipeline::Calibrator counted = [&](const std::vector<calibrate::CalibrationFrame>& training) {
+    progress(folds_done++, folds);
+    return calibrator(training);
+  };
+  const pipeline::HoldoutSummary h = pipeline::RunHoldout(frames, counted);
+  progress(folds, folds);
   WriteFileAtomic(out + "/holdout.csv", pipeline::HoldoutCsv(h));
   WriteFileAtomic(out + "/holdout.json", pipeline::HoldoutJson(h).dump(2) + "\n");
   WriteFileAtomic(out + "/holdout_stars.csv", pipeline::HoldoutStarsCsv(h, frames, pitch_um));
@@ -161,7 +170,10 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
     o.outlier_threshold = a.outlier_sigma;
     return calibrate::CalibrateStepwise(fr, sensor, f0, o);
   };
-  const calibrate::CalibrationResult result = calibrator(frames);
+  const calibrate::CalibrationResult result = [&] {
+    StepProgress step(a.method + " fit", a.id.quiet);
+    return calibrator(frames);
+  }();
   MakeDirectories(a.out);
   // `run`: the series analyses (docs/analyses.md) into <out>/analysis, before calibration.json,
   // which gets their temperature model.
@@ -289,11 +301,14 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
                 cmp.attitude_sigma_rms_arcsec.x(), cmp.attitude_sigma_rms_arcsec.y(),
                 cmp.attitude_sigma_rms_arcsec.z(), cmp.x0_error_um, cmp.y0_error_um, cmp.f_error_um);
   }
-  if (a.holdout) RunAndWriteHoldout(frames, calibrator, a.out, m.camera.pixel_pitch_um);
+  if (a.holdout) RunAndWriteHoldout(frames, calibrator, a.out, m.camera.pixel_pitch_um, a.id.quiet);
   if (resume) pipeline::RemoveResumeCache(*resume);
   if (full_run) {  // the report; a missing Plotly.js is a warning for `run`
     try {
-      const report::ReportSummary s = report::WriteReport(a.out, report::ReportOptions{});
+      const report::ReportSummary s = [&] {
+        StepProgress step("report", a.id.quiet);
+        return report::WriteReport(a.out, report::ReportOptions{});
+      }();
       std::printf("report: %s (%d figures, %.1f MB; %zu notes)\n", s.path.c_str(), s.figures, s.bytes / 1e6,
                   s.notes.size());
       for (const auto& note : s.notes) std::printf("  report note: %s\n", note.c_str());

@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "common.h"
+#include "step_progress.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/csv.h"
 #include "starcal/core/error.h"
@@ -48,7 +49,7 @@ Command AddSimulate(CLI::App& app) {
     uint64_t seed = 1;
     std::string lateral_colour;  // "M=0.2,B=0"
     double width = 0, height_px = 0, pitch = 0, focal = 0;
-    bool images = false, also_detections = false;
+    bool images = false, also_detections = false, quiet = false;
     double f_number = 0;  // 0 = the preset's (OG-VT f/4, tetra3 f/1.9)
     sim::ImageSeriesOptions image;
   };
@@ -110,6 +111,7 @@ Command AddSimulate(CLI::App& app) {
   sub->add_option("--false-stars", hostile->false_star_fraction, "Hostile sky: star-like false detections (fraction)");
   sub->add_option("--hostile-seed", hostile->seed, "Hostile sky: random seed")->capture_default_str();
   // Rendered images (simulate --images); defaults describe the OG-VT (CMV20000, f/4).
+  sub->add_flag("--quiet", a->quiet, "No progress output");
   sub->add_flag("--images", a->images, "Render 16-bit FITS frames (frames reference 'image') instead of detections CSVs");
   sub->add_flag("--also-detections", a->also_detections,
                 "With --images: also write exact-noise detections (truth + Cramer-Rao noise) as frames/<id>.csv "
@@ -197,7 +199,10 @@ Command AddSimulate(CLI::App& app) {
     if (!o.IsValid(&why)) throw OptionsError("simulate: " + why);
     const catalog::Catalog cat = catalog::Catalog::Load(co);
     std::fprintf(stderr, "catalogue: %s\n", cat.description().c_str());
-    const auto frames = sim::SimulateSeries(o, cat, co, a->out);
+    const auto frames = [&] {
+      StepProgress step("simulate", a->quiet);
+      return sim::SimulateSeries(o, cat, co, a->out);
+    }();
     WriteFileAtomic(a->out + "/design_distortion.csv", DesignGridCsv(sim::TrueCamera(o)));  // the lens at the reference temperature
     size_t stars = 0;
     for (const auto& f : frames) stars += f.stars.size();

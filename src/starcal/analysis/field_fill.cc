@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <numeric>
 
 #include "starcal/core/error.h"
@@ -56,48 +58,107 @@ double FieldFill(const std::vector<int>& cells, const FillGrid& grid) {
 
 namespace {
 
+// Cells as a bitset of 64-bit words (400 cells = 7 words at the default grid).
+using CellBits = std::vector<uint64_t>;
+
+CellBits BitsOfCells(const std::vector<int>& cells, int n_cells) {
+  CellBits b((n_cells + 63) / 64, 0);
+  for (int c : cells)
+    if (c >= 0 && c < n_cells) b[c >> 6] |= uint64_t{1} << (c & 63);
+  return b;
+}
+
+// Number of cells of `frame` not in `cover`.
+int NewCells(const CellBits& frame, const CellBits& cover) {
+  int n = 0;
+  for (size_t w = 0; w < frame.size(); ++w) n += __builtin_popcountll(frame[w] & ~cover[w]);
+  return n;
+}
+
+// Sums of the `slots` largest values over every suffix: out[k] = sum of the `slots` largest of
+// values[k..]. Scanned from the end with a min-heap of the current best `slots` (`heap`: scratch).
+void SuffixTopSums(const std::vector<int>& values, int slots, std::vector<int>* out, std::vector<int>* heap_scratch) {
+  out->assign(values.size() + 1, 0);
+  std::vector<int>& heap = *heap_scratch;
+  heap.clear();
+  int sum = 0;
+  for (size_t k = values.size(); k-- > 0;) {
+    const int v = values[k];
+    if (static_cast<int>(heap.size()) < slots) {
+      heap.push_back(v);
+      std::push_heap(heap.begin(), heap.end(), std::greater<int>());
+      sum += v;
+    } else if (slots > 0 && v > heap.front()) {
+      std::pop_heap(heap.begin(), heap.end(), std::greater<int>());
+      sum += v - heap.back();
+      heap.back() = v;
+      std::push_heap(heap.begin(), heap.end(), std::greater<int>());
+    }
+    (*out)[k] = sum;
+  }
+}
+
+// Branch and bound over subsets of frames in a fixed order (by decreasing cell count). The
+// visiting order is that of a plain depth-first enumeration, so the first subset found at each
+// size is the same whatever the bound prunes; the bound only skips subtrees without a solution.
+// Bound at a node with `slots` frames left to choose from order[k..]:
+//   cells:  covered + min(sum of the `slots` largest new-cell counts |F_f \ C| over order[k..],
+//                         |(F_order[k] u ... u F_order[n-1]) \ C|)
+//   points: pts + sum of the `slots` largest point counts over order[k..]
+// Both only decrease as k grows, so the loop over candidates stops at the first k that fails.
 struct Search {
-  const std::vector<std::vector<int>>* cells;
   const std::vector<int>* points;
-  std::vector<int> order;        // frames by decreasing cell count
+  std::vector<int> order;              // frames by decreasing cell count
+  std::vector<CellBits> bits;          // cells of order[k]
+  std::vector<CellBits> suffix_union;  // union of bits[k..]
   int needed_cells = 0, needed_points = 0, max_frames = 0;
-  long long nodes = 0, node_limit = 0;
+  long long nodes = 0, node_limit = 0;  // every evaluated node counts, leaves included
   bool aborted = false;
-  std::vector<int> cover;        // cover count per cell
+  CellBits cover;
   std::vector<int> chosen, best;
+  // Scratch per depth, sized to max_frames before the search (no allocation per node).
+  struct Scratch {
+    std::vector<int> gains, pts_left, gain_bound, point_bound, heap;
+    CellBits saved_cover;
+  };
+  std::vector<Scratch> scratch;
 
   // Depth-first: choose frames from order[start..] while the subset has < max_frames frames.
   bool Dfs(size_t start, int covered, int pts) {
-    if (covered >= needed_cells && pts >= needed_points) {
-      best = chosen;
-      return true;
-    }
-    if (static_cast<int>(chosen.size()) >= max_frames) return false;
     if (++nodes > node_limit) {
       aborted = true;
       return false;
     }
+    if (covered >= needed_cells && pts >= needed_points) {
+      best = chosen;
+      return true;
+    }
     const int slots = max_frames - static_cast<int>(chosen.size());
-    // Bound: the `slots` largest remaining cell counts and point counts (order is by cells).
-    int cell_bound = covered, point_bound = pts;
-    std::vector<int> rem_points;
-    for (size_t k = start; k < order.size(); ++k) rem_points.push_back((*points)[order[k]]);
-    for (int s = 0; s < slots && start + s < order.size(); ++s) cell_bound += (*cells)[order[start + s]].size();
-    std::partial_sort(rem_points.begin(), rem_points.begin() + std::min<size_t>(slots, rem_points.size()),
-                      rem_points.end(), std::greater<int>());
-    for (int s = 0; s < slots && s < static_cast<int>(rem_points.size()); ++s) point_bound += rem_points[s];
-    if (cell_bound < needed_cells || point_bound < needed_points) return false;
-    for (size_t k = start; k < order.size(); ++k) {
-      const int f = order[k];
-      int gain = 0;
-      for (int c : (*cells)[f]) gain += cover[c]++ == 0;
-      chosen.push_back(f);
-      const bool ok = Dfs(k + 1, covered + gain, pts + (*points)[f]);
+    if (slots <= 0 || start >= order.size()) return false;
+    const size_t n = order.size(), depth = chosen.size();
+    Scratch& sc = scratch[depth];
+    std::vector<int>& gains = sc.gains;
+    gains.resize(n - start);
+    sc.pts_left.resize(n - start);
+    for (size_t k = start; k < n; ++k) {
+      gains[k - start] = NewCells(bits[k], cover);
+      sc.pts_left[k - start] = (*points)[order[k]];
+    }
+    SuffixTopSums(gains, slots, &sc.gain_bound, &sc.heap);
+    SuffixTopSums(sc.pts_left, slots, &sc.point_bound, &sc.heap);
+    const std::vector<int>& gain_bound = sc.gain_bound;
+    const std::vector<int>& point_bound = sc.point_bound;
+    for (size_t k = start; k < n; ++k) {
+      const size_t i = k - start;
+      const int cell_bound = covered + std::min(gain_bound[i], NewCells(suffix_union[k], cover));
+      if (cell_bound < needed_cells || pts + point_bound[i] < needed_points) break;
+      sc.saved_cover = cover;
+      for (size_t w = 0; w < cover.size(); ++w) cover[w] |= bits[k][w];
+      chosen.push_back(order[k]);
+      const bool ok = Dfs(k + 1, covered + gains[i], pts + (*points)[order[k]]);
       chosen.pop_back();
-      for (int c : (*cells)[f]) --cover[c];
+      cover = sc.saved_cover;
       if (ok || aborted) return ok;
-      // Prune: the remaining frames have no more cells than this one, so the bound above is
-      // rechecked at the next level.
     }
     return false;
   }
@@ -149,16 +210,20 @@ Selection SelectFrames(const std::vector<std::vector<int>>& frame_cells,
   }
   // Exact search for fewer frames: iterative deepening below the greedy count.
   Search s;
-  s.cells = &frame_cells;
   s.points = &frame_points;
   s.order.resize(frame_cells.size());
   std::iota(s.order.begin(), s.order.end(), 0);
   std::stable_sort(s.order.begin(), s.order.end(),
                    [&](int a, int b) { return frame_cells[a].size() > frame_cells[b].size(); });
+  for (int f : s.order) s.bits.push_back(BitsOfCells(frame_cells[f], n_cells));
+  s.suffix_union.assign(s.order.size() + 1, CellBits((n_cells + 63) / 64, 0));
+  for (size_t k = s.order.size(); k-- > 0;)
+    for (size_t w = 0; w < s.bits[k].size(); ++w) s.suffix_union[k][w] = s.suffix_union[k + 1][w] | s.bits[k][w];
   s.needed_cells = needed;
   s.needed_points = options.min_points;
   s.node_limit = options.search_node_limit;
-  s.cover.assign(n_cells, 0);
+  s.cover.assign((n_cells + 63) / 64, 0);
+  s.scratch.resize(sel.greedy_frames + 1);
   std::vector<int> best = sel.frames;
   bool proven = true;
   for (int k = sel.greedy_frames - 1; k >= 1; --k) {

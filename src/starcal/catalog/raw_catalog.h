@@ -12,7 +12,7 @@ namespace starcal::catalog {
 // One file a catalogue was read from.
 struct SourceFile {
   std::string path;      // as opened
-  std::string checksum;  // "fnv1a64:<16 hex>" of the file's bytes (as stored, e.g. gzipped)
+  std::string checksum;  // "xxh3_64:<16 hex>" of the file's bytes (as stored, e.g. gzipped)
 };
 
 // All records of a catalogue source, unfiltered.

@@ -1,3 +1,3 @@
 starcal_module(core
-  SOURCES rotation.cc csv.cc atomic_file.cc
-  DEPS Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)
+  SOURCES rotation.cc csv.cc atomic_file.cc file_checksum.cc
+  DEPS Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json PkgConfig::XXHASH Threads::Threads)

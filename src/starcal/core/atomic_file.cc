@@ -60,20 +60,4 @@ void MakeDirectories(const std::string& path) {
   if (ec) throw Error(fmt::format("{}: cannot create folder: {}", path, ec.message()));
 }
 
-std::string FileChecksum(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw InputError(path, "cannot open file");
-  uint64_t h = 1469598103934665603ull;
-  char buf[1 << 16];
-  while (f) {
-    f.read(buf, sizeof buf);
-    const std::streamsize n = f.gcount();
-    for (std::streamsize i = 0; i < n; ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 1099511628211ull;
-    }
-  }
-  return fmt::format("fnv1a64:{:016x}", h);
-}
-
 }  // namespace starcal

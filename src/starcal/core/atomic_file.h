@@ -15,7 +15,7 @@ std::string ReadFile(const std::string& path);
 // Creates a folder and its parents if needed; throws Error on failure.
 void MakeDirectories(const std::string& path);
 
-// Hex FNV-1a 64-bit checksum of a file's bytes (for the provenance block of outputs).
+// "xxh3_64:<hex>" of a file's bytes (provenance, cache keys); core/file_checksum.h.
 std::string FileChecksum(const std::string& path);
 
 }  // namespace starcal

@@ -5,8 +5,10 @@
 #include <cerrno>
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "starcal/core/atomic_file.h"
+#include "starcal/core/file_checksum.h"
 #include "starcal/core/error.h"
 
 namespace starcal::pipeline {
@@ -15,7 +17,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kCacheVersion = 1;
+constexpr int kCacheVersion = 2;  // 2: one file per batch of frames
 
 uint64_t Fnv1a64(const std::string& bytes, uint64_t h = 1469598103934665603ull) {
   for (unsigned char c : bytes) {
@@ -42,13 +44,76 @@ std::string EntryPath(const ResumeCache& cache, const std::string& frame_id) {
   return cache.folder + "/" + safe + "." + HexKey(Fnv1a64(frame_id)).substr(8) + ".json";
 }
 
+const std::string& InputPath(const series::FrameSpec& f) {
+  return f.detections_path.empty() ? f.image_path : f.detections_path;
+}
+
 std::string InputChecksum(const series::FrameSpec& f) {
-  const std::string& path = f.detections_path.empty() ? f.image_path : f.detections_path;
   try {
-    return FileChecksum(path);
+    return FileChecksum(InputPath(f));
   } catch (const Error&) {
     return "unreadable";
   }
+}
+
+// Input checksums of every frame, hashed in parallel (core/atomic_file.h).
+std::vector<std::string> InputChecksums(const series::Manifest& m) {
+  std::vector<std::string> paths;
+  for (const auto& f : m.frames) paths.push_back(InputPath(f));
+  std::vector<std::string> sums = FileChecksums(paths, 0, /*throw_on_error=*/false);
+  for (auto& s : sums)
+    if (s.empty()) s = "unreadable";
+  return sums;
+}
+
+// A cached entry as read: the input checksum it was made from and its report (still JSON).
+struct CachedEntry {
+  std::string input_checksum;
+  json report;
+  std::string source;  // the file it came from
+};
+
+// Every entry of every readable cache file of this key, by frame id. A file holds the entries
+// of one batch of frames: {"key": ..., "frames": [{"input_checksum": ..., "report": ...}, ...]}.
+// Damaged files are ignored (their frames are identified again).
+std::map<std::string, CachedEntry> ReadCacheEntries(const ResumeCache& cache) {
+  std::map<std::string, CachedEntry> entries;
+  std::error_code ec;
+  for (const auto& file : std::filesystem::directory_iterator(cache.folder, ec)) {
+    const std::string path = file.path().string();
+    if (file.path().extension() != ".json" || path.find(".tmp.") != std::string::npos) continue;
+    try {
+      const json j = json::parse(ReadFile(path));
+      if (j.at("key").get<std::string>() != cache.key) continue;
+      for (const json& e : j.at("frames"))
+        entries[e.at("report").at("frame_id").get<std::string>()] =
+            CachedEntry{e.at("input_checksum").get<std::string>(), e.at("report"), path};
+    } catch (const std::exception&) {
+    }
+  }
+  return entries;
+}
+
+std::optional<calibrate::FrameReport> MatchEntry(const std::map<std::string, CachedEntry>& entries,
+                                                 const series::FrameSpec& frame, const std::string& input_checksum) {
+  const auto it = entries.find(frame.id);
+  if (it == entries.end() || it->second.input_checksum != input_checksum) return std::nullopt;
+  try {
+    calibrate::FrameReport r = FrameReportFromJson(it->second.report, it->second.source);
+    if (r.frame_id != frame.id) return std::nullopt;
+    return r;
+  } catch (const std::exception&) {
+    return std::nullopt;  // damaged entry: identify the frame again
+  }
+}
+
+// Writes the entries of one batch as one file (one fsync for the batch), named after its first frame.
+void StoreBatch(const ResumeCache& cache, const std::vector<const series::FrameSpec*>& frames,
+                const std::vector<std::string>& input_checksums, const std::vector<const calibrate::FrameReport*>& reports) {
+  json list = json::array();
+  for (size_t k = 0; k < frames.size(); ++k)
+    list.push_back({{"input_checksum", input_checksums[k]}, {"report", FrameReportToJson(*reports[k])}});
+  WriteFileAtomic(EntryPath(cache, frames.front()->id), json{{"key", cache.key}, {"frames", list}}.dump() + "\n");
 }
 
 }  // namespace
@@ -159,24 +224,11 @@ ResumeCache OpenResumeCache(const std::string& out_dir, const std::string& manif
 }
 
 std::optional<calibrate::FrameReport> LoadCachedFrame(const ResumeCache& cache, const series::FrameSpec& frame) {
-  const std::string path = EntryPath(cache, frame.id);
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return std::nullopt;
-  try {
-    const json j = json::parse(ReadFile(path));
-    if (j.at("key").get<std::string>() != cache.key) return std::nullopt;
-    if (j.at("input_checksum").get<std::string>() != InputChecksum(frame)) return std::nullopt;
-    calibrate::FrameReport r = FrameReportFromJson(j.at("report"), path);
-    if (r.frame_id != frame.id) return std::nullopt;
-    return r;
-  } catch (const std::exception&) {
-    return std::nullopt;  // damaged entry: identify the frame again
-  }
+  return MatchEntry(ReadCacheEntries(cache), frame, InputChecksum(frame));
 }
 
 void StoreCachedFrame(const ResumeCache& cache, const series::FrameSpec& frame, const calibrate::FrameReport& r) {
-  const json j = {{"key", cache.key}, {"input_checksum", InputChecksum(frame)}, {"report", FrameReportToJson(r)}};
-  WriteFileAtomic(EntryPath(cache, frame.id), j.dump() + "\n");
+  StoreBatch(cache, {&frame}, {InputChecksum(frame)}, {&r});
 }
 
 void RemoveResumeCache(const ResumeCache& cache) {
@@ -192,12 +244,16 @@ std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manife
   const int n = static_cast<int>(m.frames.size());
   std::vector<calibrate::FrameReport> out(n);
   std::vector<int> todo;
-  for (int i = 0; i < n; ++i) {
-    auto cached = LoadCachedFrame(cache, m.frames[i]);
-    if (cached) {
-      out[i] = std::move(*cached);
-    } else {
-      todo.push_back(i);
+  const std::vector<std::string> checksums = InputChecksums(m);
+  {
+    const auto entries = ReadCacheEntries(cache);
+    for (int i = 0; i < n; ++i) {
+      auto cached = MatchEntry(entries, m.frames[i], checksums[i]);
+      if (cached) {
+        out[i] = std::move(*cached);
+      } else {
+        todo.push_back(i);
+      }
     }
   }
   if (reused) *reused = n - static_cast<int>(todo.size());
@@ -209,10 +265,16 @@ std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manife
     const size_t end = std::min(todo.size(), start + batch_frames);
     for (size_t k = start; k < end; ++k) batch.frames.push_back(m.frames[todo[k]]);
     const auto reports = IdentifyFrames(batch, cat, options);
+    std::vector<const series::FrameSpec*> specs;
+    std::vector<std::string> sums;
+    std::vector<const calibrate::FrameReport*> stored;
     for (size_t k = start; k < end; ++k) {
       out[todo[k]] = reports[k - start];
-      StoreCachedFrame(cache, m.frames[todo[k]], reports[k - start]);
+      specs.push_back(&m.frames[todo[k]]);
+      sums.push_back(checksums[todo[k]]);
+      stored.push_back(&out[todo[k]]);
     }
+    StoreBatch(cache, specs, sums, stored);
     done += static_cast<int>(end - start);
     if (progress) progress(done, n);
   }

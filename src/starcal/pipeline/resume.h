@@ -1,7 +1,7 @@
 #pragma once
-// Resumption of an interrupted `starcal run`: each frame's identification result is cached as
-// one atomically written JSON file in <out>/.partial/, keyed by the manifest's checksum, the
-// options and the frame's input file checksum. A rerun with the same manifest and options
+// Resumption of an interrupted `starcal run`: the identification results of each batch of
+// frames are cached as one atomically written JSON file (one fsync per batch) in <out>/.partial/,
+// keyed by the manifest's checksum, the options and each frame's input file checksum. A rerun with the same manifest and options
 // reuses the cached frames and identifies only the rest; the cache is removed once every output
 // is written. Cached doubles are written in shortest round-trip form, so a resumed run gives
 // the same numbers as an uninterrupted one.
@@ -39,7 +39,7 @@ ResumeCache OpenResumeCache(const std::string& out_dir, const std::string& manif
 std::optional<calibrate::FrameReport> LoadCachedFrame(const ResumeCache& cache,
                                                       const series::FrameSpec& frame);
 
-// Stores one frame's identification result (atomic write).
+// Stores one frame's identification result (atomic write of a one-frame batch file).
 void StoreCachedFrame(const ResumeCache& cache, const series::FrameSpec& frame,
                       const calibrate::FrameReport& report);
 
@@ -47,8 +47,8 @@ void StoreCachedFrame(const ResumeCache& cache, const series::FrameSpec& frame,
 void RemoveResumeCache(const ResumeCache& cache);
 
 // IdentifyFrames with the cache: cached frames are reused, the others identified in batches of
-// `batch_frames` (each batch stored as soon as it is done, so a killed run loses at most one
-// batch). `reused` (may be null) gets the number of frames taken from the cache.
+// `batch_frames` (each batch stored as one file as soon as it is done, so a killed run loses at
+// most one batch). The input files are checksummed once, in parallel. `reused` (may be null) gets the number of frames taken from the cache.
 std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manifest& manifest,
                                                             const catalog::Catalog& catalog,
                                                             const IdentifyOptions& options,
