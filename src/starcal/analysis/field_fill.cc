@@ -75,6 +75,19 @@ int NewCells(const CellBits& frame, const CellBits& cover) {
   return n;
 }
 
+// gains[k - start] = NewCells(bits[k], cover) for every k >= start. Cloned for POPCNT (chosen at
+// load time): without it __builtin_popcountll is a library call, 14 % of a 720-frame `run`.
+__attribute__((target_clones("popcnt", "default"))) void NewCellsOfEach(const std::vector<CellBits>& bits,
+                                                                     size_t start, const CellBits& cover,
+                                                                     std::vector<int>* gains) {
+  gains->resize(bits.size() - start);
+  for (size_t k = start; k < bits.size(); ++k) {
+    int n = 0;
+    for (size_t w = 0; w < cover.size(); ++w) n += __builtin_popcountll(bits[k][w] & ~cover[w]);
+    (*gains)[k - start] = n;
+  }
+}
+
 // Sums of the `slots` largest values over every suffix: out[k] = sum of the `slots` largest of
 // values[k..]. Scanned from the end with a min-heap of the current best `slots` (`heap`: scratch).
 void SuffixTopSums(const std::vector<int>& values, int slots, std::vector<int>* out, std::vector<int>* heap_scratch) {
@@ -138,12 +151,9 @@ struct Search {
     const size_t n = order.size(), depth = chosen.size();
     Scratch& sc = scratch[depth];
     std::vector<int>& gains = sc.gains;
-    gains.resize(n - start);
+    NewCellsOfEach(bits, start, cover, &gains);
     sc.pts_left.resize(n - start);
-    for (size_t k = start; k < n; ++k) {
-      gains[k - start] = NewCells(bits[k], cover);
-      sc.pts_left[k - start] = (*points)[order[k]];
-    }
+    for (size_t k = start; k < n; ++k) sc.pts_left[k - start] = (*points)[order[k]];
     SuffixTopSums(gains, slots, &sc.gain_bound, &sc.heap);
     SuffixTopSums(sc.pts_left, slots, &sc.point_bound, &sc.heap);
     const std::vector<int>& gain_bound = sc.gain_bound;

@@ -1,0 +1,72 @@
+// File checksums: XXH3-64 reference values, files larger than the read block, the parallel
+// version against the serial one, and errors naming the file.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "starcal/core/error.h"
+#include "starcal/core/file_checksum.h"
+
+namespace starcal {
+namespace {
+
+std::string Scratch(const std::string& name) {
+  const std::string dir = (std::filesystem::temp_directory_path() / ("starcal_checksum_" + std::to_string(::getpid()))).string();
+  std::filesystem::create_directories(dir);
+  return dir + "/" + name;
+}
+
+void WriteBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+TEST(FileChecksum, EmptyFileGivesTheXxh3ReferenceValue) {
+  // XXH3_64bits of no bytes, seed 0: 0x2D06800538D394C2 (xxHash's published sanity value).
+  const std::string path = Scratch("empty");
+  WriteBytes(path, "");
+  EXPECT_EQ(FileChecksum(path), "xxh3_64:2d06800538d394c2");
+}
+
+TEST(FileChecksum, BlockBoundariesDoNotChangeTheHashAndParallelEqualsSerial) {
+  std::mt19937_64 rng(5);
+  std::vector<std::string> paths;
+  // Sizes around the 1 MiB read block and the XXH3 stripe and block sizes.
+  for (size_t size : {size_t{1}, size_t{240}, size_t{241}, size_t{1} << 20, (size_t{1} << 20) + 1, size_t{3} << 20}) {
+    std::string bytes(size, '\0');
+    for (auto& c : bytes) c = static_cast<char>(rng());
+    paths.push_back(Scratch("f" + std::to_string(size)));
+    WriteBytes(paths.back(), bytes);
+    // One bit flipped anywhere changes the hash.
+    std::string flipped = bytes;
+    flipped[size / 2] ^= 1;
+    WriteBytes(paths.back() + ".flipped", flipped);
+    EXPECT_NE(FileChecksum(paths.back()), FileChecksum(paths.back() + ".flipped")) << size;
+  }
+  std::vector<std::string> serial;
+  for (const auto& p : paths) serial.push_back(FileChecksum(p));
+  EXPECT_EQ(FileChecksums(paths, 3), serial);
+  EXPECT_EQ(FileChecksums(paths, 1), serial);
+}
+
+TEST(FileChecksum, UnreadableFileIsAnInputErrorNamingIt) {
+  const std::string missing = Scratch("missing.csv");
+  try {
+    FileChecksum(missing);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
+  }
+  const std::string present = Scratch("present");
+  WriteBytes(present, "x");
+  EXPECT_THROW(FileChecksums({present, missing}), InputError);
+  const auto sums = FileChecksums({present, missing}, 2, /*throw_on_error=*/false);
+  EXPECT_EQ(sums[0], FileChecksum(present));
+  EXPECT_EQ(sums[1], "");
+}
+
+}  // namespace
+}  // namespace starcal
