@@ -149,12 +149,13 @@ OldOutcome OldSelectFrames(const std::vector<std::vector<int>>& cells, const std
 // Random frames on a 20 x 20 grid: each frame's stars fill a random sub-rectangle of the field
 // (a pointing), so frames overlap as in a rotation series.
 void RandomPointings(std::mt19937_64* rng, int n, std::vector<std::vector<int>>* cells, std::vector<int>* points) {
-  std::uniform_int_distribution<int> corner(0, 12), extent(6, 14), stars(20, 300);
+  std::uniform_int_distribution<int> extent(8, 16), stars(60, 300);
   cells->assign(n, {});
   points->assign(n, 0);
   for (int i = 0; i < n; ++i) {
-    const int c0 = corner(*rng), r0 = corner(*rng), w = extent(*rng), h = extent(*rng);
-    std::uniform_int_distribution<int> col(c0, std::min(19, c0 + w)), row(r0, std::min(19, r0 + h));
+    const int w = extent(*rng), h = extent(*rng);
+    const int c0 = std::uniform_int_distribution<int>(0, 20 - w)(*rng), r0 = std::uniform_int_distribution<int>(0, 20 - h)(*rng);
+    std::uniform_int_distribution<int> col(c0, c0 + w - 1), row(r0, r0 + h - 1);
     (*points)[i] = stars(*rng);
     for (int k = 0; k < (*points)[i]; ++k) (*cells)[i].push_back(row(*rng) * 20 + col(*rng));
     std::sort((*cells)[i].begin(), (*cells)[i].end());
@@ -164,15 +165,15 @@ void RandomPointings(std::mt19937_64* rng, int n, std::vector<std::vector<int>>*
 
 TEST(FrameSelection, SameSelectionsAsTheOldSearchWhereItCompletes) {
   std::mt19937_64 rng(2026);
-  int compared = 0;
-  for (int trial = 0; trial < 40; ++trial) {
+  int compared = 0, improved = 0;
+  for (int trial = 0; trial < 80; ++trial) {
     std::vector<std::vector<int>> cells;
     std::vector<int> points;
-    RandomPointings(&rng, 24 + trial % 17, &cells, &points);
+    RandomPointings(&rng, 14 + trial % 9, &cells, &points);
     SelectionOptions o;
-    o.target_fill = trial % 2 ? 0.9 : 0.97;
+    o.target_fill = trial % 2 ? 0.8 : 0.9;
     o.min_points = 400 + 50 * (trial % 5);
-    o.search_node_limit = 2000000;
+    o.search_node_limit = 200000;
     const Selection now = SelectFrames(cells, points, FillGrid{}, o);
     if (!now.reached) continue;
     const int needed = static_cast<int>(std::ceil(o.target_fill * 400 - 1e-9));
@@ -182,10 +183,14 @@ TEST(FrameSelection, SameSelectionsAsTheOldSearchWhereItCompletes) {
     if (!old.proven) continue;
     ++compared;
     EXPECT_TRUE(now.proven_minimal) << trial;
-    if (static_cast<int>(old.frames.size()) < now.greedy_frames) EXPECT_EQ(now.frames, old.frames) << "trial " << trial;
+    if (static_cast<int>(old.frames.size()) < now.greedy_frames) {
+      ++improved;
+      EXPECT_EQ(now.frames, old.frames) << "trial " << trial;
+    }
     else EXPECT_EQ(static_cast<int>(now.frames.size()), now.greedy_frames) << "trial " << trial;
   }
-  EXPECT_GE(compared, 30);
+  EXPECT_GE(compared, 40);
+  EXPECT_GE(improved, 3);  // cases where the search, not the greedy pass, chose the frames
 }
 
 TEST(FrameSelection, FewestFramesEqualsBruteForce) {
