@@ -10,7 +10,7 @@ packages=(
   build-essential cmake pkg-config
   clang libclang-rt-14-dev
   libeigen3-dev libceres-dev liberfa-dev nlohmann-json3-dev libcli11-dev libfmt-dev
-  libcfitsio-dev libtiff-dev libpng-dev libjpeg-dev zlib1g-dev
+  libcfitsio-dev libtiff-dev libpng-dev libjpeg-dev zlib1g-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   stellarium-data
   chromium
@@ -22,7 +22,7 @@ SUDO=""
 if [ $aarch64 -eq 1 ]; then
   # Eigen and nlohmann-json are architecture-independent: the host's serve the arm64 build.
   packages+=(g++-aarch64-linux-gnu qemu-user)
-  for p in libfmt-dev libcfitsio-dev libtiff-dev libpng-dev libjpeg-dev zlib1g-dev liberfa-dev \
+  for p in libfmt-dev libcfitsio-dev libtiff-dev libpng-dev libjpeg-dev zlib1g-dev liberfa-dev libxxhash-dev \
            libgtest-dev libgmock-dev; do
     packages+=("$p:arm64")
   done

@@ -1,4 +1,5 @@
 #include "analysis_args.h"
+#include "step_progress.h"
 
 #include <cstdio>
 #include <map>

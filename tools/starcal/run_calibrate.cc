@@ -8,6 +8,7 @@
 #include "analysis_args.h"
 #include "commands.h"
 #include "common.h"
+#include "step_progress.h"
 #include "identify_args.h"
 #include "starcal/analysis/field_fill.h"
 #include "starcal/calibrate/ground_models.h"
@@ -166,6 +167,9 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   hooks.identify_progress = std::ref(progress);
   hooks.resume = resume ? &*resume : nullptr;
   hooks.resume_batch = std::max(8, 4 * a.id.threads);
+  ProgressPrinter holdout_progress("hold-out", a.id.quiet);
+  hooks.holdout_progress = std::ref(holdout_progress);
+  hooks.begin_step = [&](const std::string& step) { return std::make_shared<StepProgress>(step, a.id.quiet); };
   hooks.on_identified = [&](const std::vector<calibrate::FrameReport>& reports) {
     if (!a.id.quiet) std::fprintf(stderr, "%s\n", IdentificationSummary(reports).c_str());
     for (const auto& r : reports)
@@ -249,7 +253,10 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   if (resume) pipeline::RemoveResumeCache(*resume);
   if (full_run) {  // the report
     try {
-      const report::ReportSummary s = report::WriteReport(a.out, report::ReportOptions{});
+      const report::ReportSummary s = [&] {
+        StepProgress step("report", a.id.quiet);
+        return report::WriteReport(a.out, report::ReportOptions{});
+      }();
       std::printf("report: %s (%d figures, %.1f MB; %zu notes)\n", s.path.c_str(), s.figures, s.bytes / 1e6,
                   s.notes.size());
       for (const auto& note : s.notes) std::printf("  report note: %s\n", note.c_str());

@@ -197,7 +197,13 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
   out.focal_start_mm = MeanIdentifiedFocalLengthMm(identified, manifest.camera.focal_length_mm);
   auto selection = std::make_shared<std::optional<calibrate::ModelSelection>>();
   const Calibrator calibrator = MakeCalibrator(options.calibration, manifest, out.focal_start_mm, selection);
-  out.calibration = calibrator(out.frames);
+  const auto begin_step = [&](const std::string& step) {
+    return hooks.begin_step ? hooks.begin_step(step) : std::shared_ptr<void>();
+  };
+  {
+    const auto step = begin_step(std::string(CalibrationMethodName(options.calibration.method)) + " fit");
+    out.calibration = calibrator(out.frames);
+  }
   out.model_selection = *selection;
   out.distortion_degree = out.model_selection ? out.model_selection->chosen.distortion_degree
                                               : options.calibration.distortion_degree;
@@ -215,10 +221,20 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
       in.contexts = FrameContexts(manifest, out.frames);
       analysis::AnalysisOptions ao = options.analysis;
       ao.series_fit.distortion_degree = out.distortion_degree;
+      const auto step = begin_step("analyses");
       out.analyses = analysis::RunAnalyses(in, ao, options.analysis_dir);
     }
   }
-  if (options.holdout) out.holdout = RunHoldout(out.frames, calibrator);
+  if (options.holdout) {
+    int folds_done = 0;
+    const int folds = static_cast<int>(out.frames.size());
+    const Calibrator counted = [&](const std::vector<calibrate::CalibrationFrame>& training) {
+      if (hooks.holdout_progress) hooks.holdout_progress(folds_done++, folds);
+      return calibrator(training);
+    };
+    out.holdout = RunHoldout(out.frames, counted);
+    if (hooks.holdout_progress) hooks.holdout_progress(folds, folds);
+  }
   return out;
 }
 

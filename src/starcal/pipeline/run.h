@@ -85,6 +85,10 @@ struct RunHooks {
   int resume_batch = 8;                       // frames identified between cache writes
   // Called once every frame is identified (before the calibration), e.g. to report skipped frames.
   std::function<void(const std::vector<calibrate::FrameReport>&)> on_identified;
+  // A step without a frame count begins ("joint fit", "analyses"); the returned token lives for
+  // the step (e.g. an elapsed-time display that ends when it is destroyed). May be empty.
+  std::function<std::shared_ptr<void>(const std::string& step)> begin_step;
+  Progress holdout_progress;                  // (folds done, folds total)
 };
 
 // What a run returns.
