@@ -49,7 +49,7 @@ function(starcal_module name)
 endfunction()
 
 # Modules, lowest layer first. A higher module may link lower ones only.
-foreach(_module core catalog astrometry camera image detect identify series sim calibrate analysis pipeline export report)
+foreach(_module core catalog astrometry camera image detect identify series sim calibrate analysis plan pipeline export report)
   if(EXISTS ${CMAKE_SOURCE_DIR}/src/starcal/${_module}/CMakeLists.txt)
     add_subdirectory(src/starcal/${_module})
   endif()

@@ -29,5 +29,6 @@ Command AddExport(CLI::App& app);
 Command AddReport(CLI::App& app);
 Command AddDetect(CLI::App& app);
 Command AddCatalog(CLI::App& app);
+Command AddPlan(CLI::App& app);
 
 }  // namespace starcal::cli

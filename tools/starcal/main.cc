@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", STARCAL_VERSION);
   const std::vector<Command> commands = {AddSimulate(app), AddIdentify(app), AddCalibrate(app),
-                                         AddRun(app), AddAttitude(app), AddMap(app), AddAnalyse(app), AddExport(app), AddReport(app), AddDetect(app), AddCatalog(app)};
+                                         AddRun(app), AddAttitude(app), AddMap(app), AddAnalyse(app), AddExport(app), AddReport(app), AddDetect(app), AddCatalog(app), AddPlan(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

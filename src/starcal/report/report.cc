@@ -95,8 +95,10 @@ Promise.all(FIGURES.map(function(f){return Plotly.newPlot(f.id,f.data,f.layout,{
 }).catch(function(e){done('error: '+e,'error');});
 })();)";
 
-std::string BuildPage(const ReportInputs& in, const std::vector<ReportBlock>& blocks, const std::string& plotly_js,
-                      int* figures) {
+}  // namespace
+
+std::string HtmlPage(const std::string& title, const std::string& summary_html,
+                     const std::vector<ReportBlock>& blocks, const std::string& plotly_js, int* figures) {
   std::string body, nav;
   std::string section;
   json specs = json::array();
@@ -119,8 +121,6 @@ std::string BuildPage(const ReportInputs& in, const std::vector<ReportBlock>& bl
     }
   }
   *figures = static_cast<int>(specs.size());
-  const json& prov = in.calibration.value("provenance", json::object());
-  const std::string title = "starcal calibration report: " + in.dir;
   std::string page;
   page.reserve(plotly_js.size() + body.size() + 1024 * 1024);
   page += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + HtmlEscape(title) + "</title>\n<style>";
@@ -130,12 +130,32 @@ std::string BuildPage(const ReportInputs& in, const std::vector<ReportBlock>& bl
   page += "</script>\n<script>\n";
   page += plotly_js;
   page += "\n</script>\n</head><body>\n<h1 class=\"header\">" + HtmlEscape(title) + "</h1>\n";
-  page += fmt::format("<p class=\"header\">starcal {}; {} frames, {} identified stars. <span id=\"report-status\" data-state=\"pending\">"
+  page += fmt::format("<p class=\"header\">{} <span id=\"report-status\" data-state=\"pending\">"
                       "rendering...</span></p>\n<nav>{}</nav>\n",
-                      prov.value("starcal_version", std::string(STARCAL_VERSION)), in.frames.size(), in.stars.size(), nav);
+                      summary_html, nav);
   page += body;
   page += "<script>\nvar FIGURES=" + ScriptJson(specs) + ";\n" + kDraw + "\n</script>\n</body></html>\n";
   return page;
+}
+
+std::string ReadPlotlyJs(const std::string& explicit_path) {
+  const std::string plotly_path = FindPlotlyJs(explicit_path);
+  const std::string plotly_js = ReadFile(plotly_path);
+  if (plotly_js.find("</script") != std::string::npos)
+    throw InputError(plotly_path, "contains '</script' and cannot be inlined");
+  return plotly_js;
+}
+
+namespace {
+
+std::string BuildPage(const ReportInputs& in, const std::vector<ReportBlock>& blocks, const std::string& plotly_js,
+                      int* figures) {
+  const json& prov = in.calibration.value("provenance", json::object());
+  return HtmlPage("starcal calibration report: " + in.dir,
+                  fmt::format("starcal {}; {} frames, {} identified stars.",
+                              prov.value("starcal_version", std::string(STARCAL_VERSION)), in.frames.size(),
+                              in.stars.size()),
+                  blocks, plotly_js, figures);
 }
 
 }  // namespace
@@ -143,10 +163,7 @@ std::string BuildPage(const ReportInputs& in, const std::vector<ReportBlock>& bl
 ReportSummary WriteReport(const std::string& dir, const ReportOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw OptionsError("report options: " + error);
-  const std::string plotly_path = FindPlotlyJs(options.plotly_js_path);
-  const std::string plotly_js = ReadFile(plotly_path);
-  if (plotly_js.find("</script") != std::string::npos)
-    throw InputError(plotly_path, "contains '</script' and cannot be inlined");
+  const std::string plotly_js = ReadPlotlyJs(options.plotly_js_path);
   const ReportInputs inputs = ReadReportInputs(dir);
   const std::vector<ReportBlock> blocks = BuildReportBlocks(inputs, options);
   ReportSummary summary;

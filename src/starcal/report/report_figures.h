@@ -59,6 +59,13 @@ struct ArrowGroup {
 Figure ArrowMap(const std::string& id, const std::vector<ArrowGroup>& groups, int width_px, int height_px,
                 double spacing_px, std::string* scale_text);
 
+// A self-contained page (report.html's style and figure drawing) of the blocks, with the
+// Plotly.js text inlined; summary_html goes into the header line; *figures = figures drawn.
+std::string HtmlPage(const std::string& title, const std::string& summary_html,
+                     const std::vector<ReportBlock>& blocks, const std::string& plotly_js, int* figures);
+// The text of plotly.min.js (FindPlotlyJs), checked to be inlinable. Throws Error / InputError.
+std::string ReadPlotlyJs(const std::string& explicit_path);
+
 // Helpers shared by the parts.
 // A number rounded to `digits` significant digits as JSON (null when not finite).
 nlohmann::json Rounded(double value, int digits = 6);

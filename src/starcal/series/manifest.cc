@@ -102,7 +102,7 @@ Parity ParseParity(const Node& n, const std::string& key) {
 }  // namespace
 
 Manifest ParseManifest(const std::string& text, const std::string& source,
-                       const std::string& folder) {
+                       const std::string& folder, FrameData frame_data) {
   json root;
   try {
     root = json::parse(text);
@@ -194,8 +194,13 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
     else f.velocity_km_s = m.velocity_km_s;
     if (fr.Has("image")) f.image_path = Resolve(folder, fr.String("image"));
     if (fr.Has("detections")) f.detections_path = Resolve(folder, fr.String("detections"));
-    if (f.image_path.empty() && f.detections_path.empty())
+    if (frame_data == FrameData::kPlanned) {
+      if (!f.image_path.empty() || !f.detections_path.empty())
+        fr.Fail(f.image_path.empty() ? "detections" : "image", "a planned frame has no image or detections");
+      if (!f.pointing_hint) fr.Fail("pointing_hint", "missing (a planned frame needs its pointing)");
+    } else if (f.image_path.empty() && f.detections_path.empty()) {
       fr.Fail("image", "the frame has neither 'image' nor 'detections'");
+    }
     for (const std::string* p : {&f.image_path, &f.detections_path})
       if (!p->empty() && !fs::exists(*p))
         fr.Fail(p == &f.image_path ? "image" : "detections",
@@ -209,11 +214,11 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
   return m;
 }
 
-Manifest ReadManifest(const std::string& path) {
+Manifest ReadManifest(const std::string& path, FrameData frame_data) {
   const std::string text = ReadFile(path);
   std::string folder = fs::path(path).parent_path().string();
   if (folder.empty()) folder = ".";
-  return ParseManifest(text, path, fs::absolute(folder).lexically_normal().string());
+  return ParseManifest(text, path, fs::absolute(folder).lexically_normal().string(), frame_data);
 }
 
 namespace {

@@ -61,12 +61,16 @@ struct Manifest {
   nlohmann::json extra;            // unknown top-level keys, kept for provenance
 };
 
+// What the frames carry: observed frames an image or detections; planned frames (`starcal
+// plan`) only their pointing (pointing_hint required), neither an image nor detections.
+enum class FrameData { kObserved, kPlanned };
+
 // Reads and validates a manifest. Throws InputError("<path>", "<problem>") naming the key,
 // e.g. "m.json: frames[3].time_utc: missing", or a missing image/detections file.
-Manifest ReadManifest(const std::string& path);
+Manifest ReadManifest(const std::string& path, FrameData frame_data = FrameData::kObserved);
 // Parses a manifest from JSON text (source names it in errors; folder is the base of paths).
 Manifest ParseManifest(const std::string& text, const std::string& source,
-                       const std::string& folder);
+                       const std::string& folder, FrameData frame_data = FrameData::kObserved);
 // The manifest as JSON (paths made relative to `folder` when they lie below it).
 nlohmann::json ManifestToJson(const Manifest& manifest, const std::string& folder);
 

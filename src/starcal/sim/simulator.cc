@@ -80,6 +80,30 @@ camera::CameraModel TrueCamera(const SimulationOptions& o) {
   return camera::CameraModel::Pinhole(sensor, o.focal_length_mm, pp);
 }
 
+std::vector<StarOnSensor> StarsOnSensor(const catalog::Catalog& cat, const astrometry::ApparentPlaces& places,
+                                        const camera::CameraModel& cam, const Eigen::Quaterniond& cam_from_icrs,
+                                        int max_stars) {
+  const camera::SensorGeometry& sensor = cam.sensor;
+  const double half_diag_rad = std::atan(std::hypot(sensor.width_px, sensor.height_px) * 0.5 *
+                                         sensor.pixel_pitch_um * 1e-3 / cam.focal_length_mm);
+  const Eigen::Vector3d boresight = cam_from_icrs.inverse() * Eigen::Vector3d::UnitZ();
+  std::vector<StarOnSensor> seen;
+  for (uint32_t ci : cat.QueryCone(boresight, half_diag_rad + 0.5 * kDegToRad)) {
+    const Eigen::Vector3d d = places.DirectionIcrs(cat.star(ci));
+    const Eigen::Vector3d v = cam_from_icrs * d;
+    if (v.z() <= 0) continue;
+    const auto px = cam.PixelFromDirection(v);
+    if (!px || px->x() < 2 || px->y() < 2 || px->x() > sensor.width_px - 3 || px->y() > sensor.height_px - 3)
+      continue;
+    seen.push_back({ci, *px, d});
+  }
+  std::sort(seen.begin(), seen.end(), [&](const StarOnSensor& a, const StarOnSensor& b) {
+    return cat.star(a.catalog_index).v_mag < cat.star(b.catalog_index).v_mag;
+  });
+  if (seen.size() > static_cast<size_t>(std::max(max_stars, 0))) seen.resize(std::max(max_stars, 0));
+  return seen;
+}
+
 namespace {
 
 json QuatJson(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
@@ -98,8 +122,6 @@ std::vector<SimulatedFrame> SimulateSeries(const SimulationOptions& o, const cat
   const camera::CameraModel truth0 = TrueCamera(o);
   const astrometry::UtcTime t0 = astrometry::ParseUtc(o.start_utc);
   const double pitch_um = o.pixel_pitch_um;
-  const double half_diag_rad =
-      std::atan(std::hypot(o.width_px, o.height_px) * 0.5 * pitch_um * 1e-3 / o.focal_length_mm);
   const int n_total = o.frames * o.series;
 
   series::Manifest manifest;
@@ -146,27 +168,17 @@ std::vector<SimulatedFrame> SimulateSeries(const SimulationOptions& o, const cat
       const double drift = o.mode == ShootingMode::kStatic ? kEarthSiderealRateRadPerS * t_s : 0.0;
       fr.cam_from_icrs = (platform * space_base * Eigen::Quaterniond(Eigen::AngleAxisd(drift, Eigen::Vector3d::UnitZ()))).normalized();
     }
-    // Stars in the field, brightest first.
-    const Eigen::Vector3d boresight = fr.cam_from_icrs.inverse() * Eigen::Vector3d::UnitZ();
-    const auto idx = cat.QueryCone(boresight, half_diag_rad + 0.5 * kDegToRad);
+    // Stars in the field, brightest first (lateral colour displaces the true positions).
     struct Seen { uint32_t index; Eigen::Vector2d px; };
     std::vector<Seen> seen;
-    for (uint32_t ci : idx) {
-      const auto& star = cat.star(ci);
-      const Eigen::Vector3d v = fr.cam_from_icrs * places.DirectionIcrs(star);
-      if (v.z() <= 0) continue;
-      const auto px = cam.PixelFromDirection(v);
-      if (!px || px->x() < 2 || px->y() < 2 || px->x() > o.width_px - 3 || px->y() > o.height_px - 3) continue;
-      Eigen::Vector2d true_px = *px;
+    for (const StarOnSensor& on : StarsOnSensor(cat, places, cam, fr.cam_from_icrs, o.stars_per_frame)) {
+      const auto& star = cat.star(on.catalog_index);
+      Eigen::Vector2d true_px = on.px;
       if (auto lc = o.lateral_colour_um.find(star.spectral_class); lc != o.lateral_colour_um.end())
         true_px += (true_px - truth0.sensor.CentrePx()) * (lc->second / pitch_um) /
                    (0.5 * std::hypot(o.width_px - 1.0, o.height_px - 1.0));  // lateral colour
-      seen.push_back({ci, true_px});
+      seen.push_back({on.catalog_index, true_px});
     }
-    std::sort(seen.begin(), seen.end(), [&](const Seen& a, const Seen& b) {
-      return cat.star(a.index).v_mag < cat.star(b.index).v_mag;
-    });
-    if (seen.size() > static_cast<size_t>(o.stars_per_frame)) seen.resize(o.stars_per_frame);
     std::vector<detect::Detection> dets;
     json truth_stars = json::array();
     for (const auto& sn : seen) {

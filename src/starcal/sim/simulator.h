@@ -79,6 +79,21 @@ struct SimulationOptions {
 // The true camera at the reference temperature.
 camera::CameraModel TrueCamera(const SimulationOptions& options);
 
+// A catalogue star that falls on the sensor.
+struct StarOnSensor {
+  uint32_t catalog_index;          // index into Catalog::stars()
+  Eigen::Vector2d px;              // projected position (px)
+  Eigen::Vector3d direction_icrs;  // apparent direction at the frame time (unit, ICRS axes)
+};
+
+// The catalogue stars `camera` sees at attitude cam_from_icrs at the time (and site) of
+// `places`: in the cone of the half diagonal + 0.5 deg, in front of the camera, projected at
+// least 2 px inside the sensor's edges; brightest first, at most max_stars. What the simulator
+// puts on each frame, and what `starcal plan` predicts.
+std::vector<StarOnSensor> StarsOnSensor(const catalog::Catalog& catalog, const astrometry::ApparentPlaces& places,
+                                        const camera::CameraModel& camera, const Eigen::Quaterniond& cam_from_icrs,
+                                        int max_stars);
+
 // One simulated frame.
 struct SimulatedFrame {
   std::string id, series;
