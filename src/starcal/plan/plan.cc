@@ -162,6 +162,7 @@ PredictedAccuracy PredictAccuracy(const std::vector<calibrate::CalibrationFrame>
   jo.distortion_degree = options.distortion_degree;
   jo.loss = "none";
   jo.outlier_rounds = 0;
+  jo.max_iterations = 1;  // started at the truth: nothing to solve, the covariance is evaluated there
   calibrate::CalibrationResult r = calibrate::CalibrateJoint(used, nominal.sensor, nominal.focal_length_mm, jo);
   const auto& s0 = r.series.front();
   a.principal_point_sigma_um = Eigen::Vector2d(s0.sigma_u_mm, s0.sigma_v_mm) * 1e3;
@@ -196,9 +197,11 @@ namespace {
 std::vector<int> TableCounts(int total, const std::vector<int>& requested) {
   std::set<int> counts;
   if (requested.empty()) {
-    for (int base = 1; base < total; base *= 10)
+    // Up to 100 frames (each row is one more joint fit; beyond, sigmas fall as 1/sqrt(frames)).
+    for (int base = 1; base <= 10; base *= 10)
       for (int m : {1, 2, 3, 5})
         if (base * m < total) counts.insert(base * m);
+    if (100 < total) counts.insert(100);
   } else {
     for (int c : requested) counts.insert(std::min(c, total));
   }

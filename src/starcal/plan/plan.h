@@ -31,7 +31,7 @@ struct PlanOptions {
   double target_fill = 0.99;        // frames_needed: K_f to reach
   int min_points = 400;             // frames_needed: points to reach
   // Frame counts of the accuracy table (first N frames in manifest order); empty = automatic
-  // (1, 2, 3, 5, 10, 20, 30, 50, 100, 200, 500, ... below the total, and the total).
+  // (1, 2, 3, 5, 10, 20, 30, 50, 100 below the total, and the total).
   std::vector<int> table_frame_counts;
   astrometry::ApparentPlaceOptions physics;  // apparent places (as `calibrate` uses them)
   bool IsValid(std::string* error) const;
