@@ -88,7 +88,7 @@ function(starcal_module name)
 endfunction()
 
 # Modules, lowest layer first. A higher module may link lower ones only.
-set(_modules core catalog astrometry camera calibration image detect identify series sim calibrate analysis pipeline export report)
+set(_modules core catalog astrometry camera calibration image detect identify series sim calibrate analysis plan pipeline export report)
 if(STARCAL_FLIGHT_ONLY)
   set(_modules ${STARCAL_FLIGHT_MODULES})
 endif()

@@ -244,8 +244,13 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
     else f.velocity_km_s = m.velocity_km_s;
     if (fr.Has("image")) f.image_path = Resolve(folder, fr.String("image"));
     if (fr.Has("detections")) f.detections_path = Resolve(folder, fr.String("detections"));
-    if (f.image_path.empty() && f.detections_path.empty())
+    if (options.frame_data == FrameData::kPlanned) {
+      if (!f.image_path.empty() || !f.detections_path.empty())
+        fr.Fail(f.image_path.empty() ? "detections" : "image", "a planned frame has no image or detections");
+      if (!f.pointing_hint) fr.Fail("pointing_hint", "missing (a planned frame needs its pointing)");
+    } else if (f.image_path.empty() && f.detections_path.empty()) {
       fr.Fail("image", "the frame has neither 'image' nor 'detections'");
+    }
     if (!f.image_path.empty() && !f.detections_path.empty())
       fr.Fail("detections", "conflicts with 'image' (a frame gives one of them)");
     if (!f.image_path.empty()) CheckFrameFile(fr, "image", f.image_path);

@@ -75,10 +75,15 @@ struct Manifest {
   std::vector<std::string> warnings;  // unknown keys ignored under ManifestOptions::lenient
 };
 
-// How strictly a manifest is read.
+// What the frames carry: observed frames an image or detections; planned frames (`starcal
+// plan`) only their pointing (pointing_hint required), neither an image nor detections.
+enum class FrameData { kObserved, kPlanned };
+
+// How a manifest is read.
 struct ManifestOptions {
   // Unknown keys are warnings (Manifest::warnings) instead of errors (the CLI's --lenient).
   bool lenient = false;
+  FrameData frame_data = FrameData::kObserved;
 };
 
 // Reads and validates a manifest. Throws InputError("<path>", "<problem>") naming the key,
