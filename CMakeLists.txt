@@ -78,7 +78,8 @@ function(starcal_module name)
   target_include_directories(starcal_${name} PUBLIC
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(starcal_${name} PUBLIC ${M_DEPS} PRIVATE ${M_PRIVATE_DEPS})
-  set(STARCAL_MODULE_TARGETS ${STARCAL_MODULE_TARGETS} starcal_${name} PARENT_SCOPE)
+  # A global property: the function runs in each module's own directory scope.
+  set_property(GLOBAL APPEND PROPERTY STARCAL_MODULE_TARGETS starcal_${name})
   if(STARCAL_INSTALL)
     install(TARGETS starcal_${name} EXPORT starcalTargets
             ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -103,7 +104,8 @@ endforeach()
 add_library(starcal_library INTERFACE)
 add_library(starcal::starcal ALIAS starcal_library)
 set_target_properties(starcal_library PROPERTIES EXPORT_NAME starcal)
-target_link_libraries(starcal_library INTERFACE ${STARCAL_MODULE_TARGETS})
+get_property(_starcal_module_targets GLOBAL PROPERTY STARCAL_MODULE_TARGETS)
+target_link_libraries(starcal_library INTERFACE ${_starcal_module_targets})
 
 if(NOT STARCAL_FLIGHT_ONLY AND EXISTS ${PROJECT_SOURCE_DIR}/tools/CMakeLists.txt)
   add_subdirectory(tools)

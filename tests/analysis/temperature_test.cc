@@ -2,6 +2,7 @@
 // regression against analytic least squares; bad input skipped with a reason.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -74,7 +75,8 @@ TEST(Temperature, RecoversSlopeOnT4AndModelMapsWithinBudget) {
   const nlohmann::json block = TemperatureModelJson(ta.model);
   for (double t : {15.0, 25.0, 35.0}) {
     const camera::CameraModel at = TemperatureLaw::FromJson(block, "test").CameraAt(c.r.camera, t);
-    EXPECT_NEAR(at.focal_length_mm, f.Value(t), 1e-12);
+    // Outside the calibrated range the law is evaluated at its nearest end (clamped).
+    EXPECT_NEAR(at.focal_length_mm, f.Value(std::clamp(t, ta.model.min_c, ta.model.max_c)), 1e-12);
   }
   // Gauge-free: the mapping error against the truth at each temperature.
   for (const auto& chk : CheckTemperatureModel(c.r.camera, block, c.s.truth, 1.2, 20.0, {15.0, 25.0, 35.0}))
@@ -90,8 +92,8 @@ TEST(Temperature, RecoversSlopeOnT4AndModelMapsWithinBudget) {
   ASSERT_TRUE(with.ok && with.focal_per_frame) << with.reason;
   for (const auto& e : with.exposures)
     for (int k = 0; k < 2; ++k) EXPECT_NEAR(e.scatter_arcsec[k] / e.predicted_arcsec[k], 1.0, 0.35) << k;
-  EXPECT_THROW(CameraAtTemperature(c.r.camera, nlohmann::json{{"type", "spline"}}, 20, "x.json"), InputError);
-  EXPECT_THROW(CameraAtTemperature(c.r.camera, nlohmann::json{{"type", "polynomial"}}, 20, "x.json"), InputError);
+  EXPECT_THROW(TemperatureLaw::FromJson(nlohmann::json{{"type", "spline"}}, "x.json"), InputError);
+  EXPECT_THROW(TemperatureLaw::FromJson(nlohmann::json{{"type", "polynomial"}}, "x.json"), InputError);
 }
 
 TEST(Temperature, BadInputSkippedWithReason) {

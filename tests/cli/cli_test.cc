@@ -229,9 +229,9 @@ TEST_F(Cli, MapRefusesWhatTheCalibrationCannotApply) {
   const std::string plain = Write("plain.json", "{" + camera + "}");
   const std::string px = Write("px.csv", "x_px,y_px\n10,20\n");
   const fs::path out = dir_ / "out.csv";
-  auto refused = [&](const std::string& args, const std::string& what) {
+  auto refused = [&](const std::string& args, const std::string& what, int exit_code = 1) {
     const Outcome o = RunStarcal(args);
-    EXPECT_EQ(o.exit_code, 1) << args << "\n" << o.err;
+    EXPECT_EQ(o.exit_code, exit_code) << args << "\n" << o.err;
     EXPECT_EQ(Lines(o.err), 1) << o.err;
     EXPECT_NE(o.err.find(what), std::string::npos) << o.err;
     EXPECT_FALSE(fs::exists(out)) << args;
@@ -259,7 +259,7 @@ TEST_F(Cli, MapRefusesWhatTheCalibrationCannotApply) {
   EXPECT_EQ(at25.out, at40.out);
   EXPECT_TRUE(at25.err.empty()) << at25.err;
   EXPECT_NE(at40.err.find("outside the temperature model's valid range [15, 25] C"), std::string::npos) << at40.err;
-  refused("map --calibration " + warm + " --pixels " + edge + " --temperature-c nan --out " + out.string(), "finite");
+  refused("map --calibration " + warm + " --pixels " + edge + " --temperature-c nan --out " + out.string(), "finite", 2);
 }
 
 }  // namespace

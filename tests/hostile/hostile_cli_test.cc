@@ -319,12 +319,12 @@ TEST_F(Hostile, FullDiskDuringCalibrateLeavesNoPartialSet) {
                                      "--stars", "60", "--step-deg", "15", "--seed", "11", "--out", "sim"}, dir_, 60, 4096);
   if (sim.exit_code != 0 && sim.err.find("catalog") != std::string::npos) GTEST_SKIP() << "no catalogue: " << sim.err;
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
-  const LimitedRun ref = RunLimited({STARCAL_PROGRAM, "calibrate", "sim/manifest.json", "--out", "ref", "--quiet"}, dir_, 60, 4096);
+  const LimitedRun ref = RunLimited({STARCAL_PROGRAM, "calibrate", "sim/manifest.json", "--out", "ref", "--quiet", "--distortion-degree", "3"}, dir_, 60, 4096);
   ASSERT_EQ(ref.exit_code, 0) << ref.err;
   const auto size = [this](const std::string& f) { return static_cast<long>(fs::file_size(Path("ref/" + f))); };
   const long limit_kib = std::max(size("calibration.json"), size("frames.csv")) / 1024 + 1;
   ASSERT_LT(limit_kib * 1024, size("stars.csv")) << "stars.csv must be the file that does not fit";
-  const LimitedRun r = RunLimited({STARCAL_PROGRAM, "calibrate", "sim/manifest.json", "--out", "out", "--quiet"}, dir_,
+  const LimitedRun r = RunLimited({STARCAL_PROGRAM, "calibrate", "sim/manifest.json", "--out", "out", "--quiet", "--distortion-degree", "3"}, dir_,
                                   60, 4096, "", limit_kib);
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("stars.csv: cannot write: File too large"), std::string::npos) << r.err;

@@ -97,13 +97,8 @@ Command AddMap(CLI::App& app) {
       }
       text = w.text();
     }
-    if (!a->out.empty()) {
-      WriteFileAtomic(a->out, text);
-    } else {
-      std::cout << text;
-      std::cout.flush();
-      if (!std::cout) throw Error("standard output: write failed (" + std::string(std::strerror(errno)) + ")");
-    }
+    if (a->out.empty()) std::cout << text;  // a failed write to stdout is an error in main.cc
+    else WriteFileAtomic(a->out, text);
     return 0;
   };
   return {sub, run};

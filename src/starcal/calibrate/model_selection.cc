@@ -9,7 +9,7 @@
 
 #include "starcal/calibrate/fixed_camera_attitudes.h"
 #include "starcal/calibrate/ground_models.h"
-#include "starcal/calibrate/joint_solver.h"
+#include "starcal/calibrate/internal/joint_solver.h"
 #include "starcal/camera/gauge.h"
 #include "starcal/core/error.h"
 

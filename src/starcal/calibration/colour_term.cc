@@ -13,7 +13,7 @@ namespace starcal {
 namespace {
 
 using camera::PolynomialDistortion;
-constexpr const char* kBlock = "colour_model";
+constexpr const char* kColourBlock = "colour_model";
 
 Eigen::VectorXd ReadField(const JsonReader& reader, const nlohmann::json& cls, const char* key, int terms,
                           const std::string& path) {
@@ -31,18 +31,18 @@ ColourTerm ColourTerm::FromJson(const nlohmann::json& block, const std::string& 
   const JsonReader reader(source);
   ColourTerm term;
   if (block.is_null()) return term;
-  if (!block.is_object()) reader.Fail(kBlock, "is not a JSON object");
-  const std::string type = block.contains("type") ? reader.String(block, "type", kBlock) : "none";
+  if (!block.is_object()) reader.Fail(kColourBlock, "is not a JSON object");
+  const std::string type = block.contains("type") ? reader.String(block, "type", kColourBlock) : "none";
   if (type == "none") return term;
   if (type != "per_class_polynomial") reader.Fail("colour_model.type", "'" + type + "' is not supported");
   term.in_model = true;
-  term.degree = reader.Integer(block, "degree", kBlock);
+  term.degree = reader.Integer(block, "degree", kColourBlock);
   if (term.degree < 0 || term.degree > PolynomialDistortion::kMaxDegree)
     reader.Fail("colour_model.degree", fmt::format("{} is outside 0..{}", term.degree, PolynomialDistortion::kMaxDegree));
-  term.radius_mm = reader.Number(block, "normalisation_radius_mm", kBlock);
+  term.radius_mm = reader.Number(block, "normalisation_radius_mm", kColourBlock);
   if (!(term.radius_mm > 0) || !std::isfinite(term.radius_mm))
     reader.Fail("colour_model.normalisation_radius_mm", "must be a positive number");
-  const nlohmann::json& classes = reader.Get(block, "classes", kBlock);
+  const nlohmann::json& classes = reader.Get(block, "classes", kColourBlock);
   if (!classes.is_object()) reader.Fail("colour_model.classes", "is not a JSON object");
   const int terms = PolynomialDistortion::NumTerms(term.degree);
   for (const auto& [name, cls] : classes.items()) {

@@ -9,11 +9,11 @@
 namespace starcal {
 namespace {
 
-constexpr const char* kBlock = "temperature_model";
+constexpr const char* kTemperatureBlock = "temperature_model";
 
 std::vector<double> Coefficients(const JsonReader& reader, const nlohmann::json& block, const char* key) {
-  const std::string path = JsonReader::Join(kBlock, key);
-  const std::vector<double> c = reader.NumberArray(reader.Get(block, key, kBlock), "coefficients", path);
+  const std::string path = JsonReader::Join(kTemperatureBlock, key);
+  const std::vector<double> c = reader.NumberArray(reader.Get(block, key, kTemperatureBlock), "coefficients", path);
   if (c.empty()) reader.Fail(path + ".coefficients", "is empty");
   for (double v : c)
     if (!std::isfinite(v)) reader.Fail(path + ".coefficients", "must be finite numbers");
@@ -35,15 +35,15 @@ TemperatureLaw TemperatureLaw::FromJson(const nlohmann::json& block, const std::
   const JsonReader reader(source);
   TemperatureLaw law;
   if (block.is_null()) return law;
-  if (!block.is_object()) reader.Fail(kBlock, "is not a JSON object");
-  const std::string type = block.contains("type") ? reader.String(block, "type", kBlock) : "none";
+  if (!block.is_object()) reader.Fail(kTemperatureBlock, "is not a JSON object");
+  const std::string type = block.contains("type") ? reader.String(block, "type", kTemperatureBlock) : "none";
   if (type == "none") return law;
   if (type != "polynomial") reader.Fail("temperature_model.type", "'" + type + "' is not supported");
   law.in_model = true;
-  law.sensor = reader.String(block, "sensor", kBlock);
-  law.reference_c = reader.Number(block, "reference_temperature_c", kBlock);
+  law.sensor = reader.String(block, "sensor", kTemperatureBlock);
+  law.reference_c = reader.Number(block, "reference_temperature_c", kTemperatureBlock);
   if (!std::isfinite(law.reference_c)) reader.Fail("temperature_model.reference_temperature_c", "must be finite");
-  const Eigen::Vector2d range = reader.NumberPair(block, "valid_range_c", kBlock);
+  const Eigen::Vector2d range = reader.NumberPair(block, "valid_range_c", kTemperatureBlock);
   if (!range.allFinite() || !(range[0] <= range[1]))
     reader.Fail("temperature_model.valid_range_c", "must be [min, max] with finite min <= max");
   law.min_c = range[0];

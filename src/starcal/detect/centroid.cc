@@ -5,12 +5,11 @@
 #include <cmath>
 
 #include "starcal/detect/internal/target_clones.h"
+#include "starcal/detect/internal/gaussian.h"
 
 namespace starcal::detect {
 namespace {
 
-constexpr double kInvSqrt2 = 0.70710678118654752;
-constexpr double kInvSqrt2Pi = 0.39894228040143268;
 
 // 1-D pixel-integrated Gaussian profile of the window's pixels and its derivatives with
 // respect to the centre c and the width s: g[i] = integral over pixel i.

@@ -1,4 +1,5 @@
 #include "starcal/detect/classify.h"
+#include "starcal/detect/internal/gaussian.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +7,6 @@
 namespace starcal::detect {
 namespace {
 
-constexpr double kFwhmPerSigma = 2.3548200450309493;
 
 double NormalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
 

@@ -1,6 +1,7 @@
 #include "starcal/detect/clipped_noise.h"
 
 #include "starcal/detect/background.h"
+#include "starcal/detect/internal/gaussian.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -9,8 +10,6 @@
 namespace starcal::detect {
 namespace {
 
-constexpr double kInvSqrt2 = 0.70710678118654752;
-constexpr double kInvSqrt2Pi = 0.39894228040143268;
 
 double Density(double z) { return std::isfinite(z) ? kInvSqrt2Pi * std::exp(-0.5 * z * z) : 0.0; }
 // Upper tail Q(z) = P(Z > z), accurate far out in both tails.

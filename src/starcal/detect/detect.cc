@@ -10,11 +10,11 @@
 #include "starcal/detect/classify.h"
 #include "starcal/detect/outliers.h"
 #include "starcal/detect/segment.h"
+#include "starcal/detect/internal/gaussian.h"
 
 namespace starcal::detect {
 namespace {
 
-constexpr double kFwhmPerSigma = 2.3548200450309493;
 constexpr double kWindowedMinSigmaPx = 1.2;
 
 // A peak to centroid: a component's brightest box sum, or one of several (deblended).

@@ -11,8 +11,8 @@ using nlohmann::json;
 
 namespace {
 
-const char* kAccuracy = "Predicted accuracy";
-const char* kFill = "Field fill";
+const char* kPlanAccuracy = "Predicted accuracy";
+const char* kPlanFill = "Field fill";
 
 // A trace of table column `key` (index `axis` of a vector when >= 0) against frames.
 json TableTrace(const json& table, const std::string& key, int axis, const std::string& name) {
@@ -55,7 +55,7 @@ ReportBlock TableBlock(const json& table) {
                      Cell(r.at("residual_rms_um"), 3));
   }
   ReportBlock b;
-  b.section = kAccuracy;
+  b.section = kPlanAccuracy;
   b.html = h + "</table>";
   return b;
 }
@@ -64,7 +64,7 @@ std::vector<ReportBlock> PlanBlocks(const json& plan) {
   std::vector<ReportBlock> out;
   const json& table = plan.at("accuracy_by_frames");
   const json& needed = plan.at("frames_needed");
-  out.push_back(NoteBlock(kAccuracy, fmt::format(
+  out.push_back(NoteBlock(kPlanAccuracy, fmt::format(
       "Frames needed for K_f {} and {} points: {} (first frames of the plan in order), {} (fewest frames selected{}).",
       Cell(needed.at("target_field_fill_kf"), 3), Cell(needed.at("min_points"), 6), Cell(needed.at("in_order"), 6),
       Cell(needed.at("selected"), 6), needed.value("selected_proven_minimal", false) ? ", proven minimal" : "")));
@@ -79,7 +79,7 @@ std::vector<ReportBlock> PlanBlocks(const json& plan) {
                TableTrace(table, "mapping_error_rms_um", -1, "mapping error RMS"),
                TableTrace(table, "mapping_error_max_um", -1, "mapping error max")};
   intr.layout = {{"xaxis", Axis("frames", {{"type", "log"}})}, {"yaxis", Axis("um", {{"type", "log"}})}};
-  out.push_back(FigureBlock(kAccuracy, intr));
+  out.push_back(FigureBlock(kPlanAccuracy, intr));
   Figure att;
   att.id = "plan-attitude";
   att.title = "Predicted attitude 1-sigma after calibration against the number of frames";
@@ -94,7 +94,7 @@ std::vector<ReportBlock> PlanBlocks(const json& plan) {
     att.data.push_back(t);
   }
   att.layout = {{"xaxis", Axis("frames", {{"type", "log"}})}, {"yaxis", Axis("arcsec", {{"type", "log"}})}};
-  out.push_back(FigureBlock(kAccuracy, att));
+  out.push_back(FigureBlock(kPlanAccuracy, att));
   out.push_back(TableBlock(table));
   const json& fill = plan.at("field_fill");
   Figure kf;
@@ -107,7 +107,7 @@ std::vector<ReportBlock> PlanBlocks(const json& plan) {
   kf.data = {{{"type", "scatter"}, {"mode", "lines"}, {"name", "per frame"}, {"x", idx}, {"y", fill.at("kf")}},
              {{"type", "scatter"}, {"mode", "lines"}, {"name", "cumulative"}, {"x", idx}, {"y", fill.at("cumulative_kf")}}};
   kf.layout = {{"xaxis", Axis("frame")}, {"yaxis", Axis("K_f", {{"range", {0, 1.02}}})}};
-  out.push_back(FigureBlock(kFill, kf));
+  out.push_back(FigureBlock(kPlanFill, kf));
   Figure cells;
   cells.id = "plan-cells";
   cells.title = "Predicted points per cell over the whole plan";
@@ -115,7 +115,7 @@ std::vector<ReportBlock> PlanBlocks(const json& plan) {
   cells.data = {{{"type", "heatmap"}, {"z", fill.at("points_per_cell")}, {"colorscale", "Blues"},
                  {"colorbar", {{"title", {{"text", "points"}}}}}}};
   cells.layout = {{"xaxis", Axis("cell column")}, {"yaxis", Axis("cell row", {{"autorange", "reversed"}})}};
-  out.push_back(FigureBlock(kFill, cells));
+  out.push_back(FigureBlock(kPlanFill, cells));
   return out;
 }
 
