@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libceres-dev liberfa-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libcfitsio-dev libtiff-dev libpng-dev libjpeg-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest
   stellarium-data
   chromium
 )

@@ -56,24 +56,58 @@ Image::Image(int width_px, int height_px, PixelFormat format)
   }
 }
 
+namespace {
+void CheckViewSize(int width_px, int height_px) {
+  if (width_px <= 0 || height_px <= 0)
+    throw OptionsError("Image: size must be positive, got " + std::to_string(width_px) + " x " +
+                       std::to_string(height_px));
+}
+}  // namespace
+
+Image Image::View(const uint16_t* pixels, int width_px, int height_px, PixelFormat format) {
+  CheckViewSize(width_px, height_px);
+  if (format == PixelFormat::kFloat32) throw OptionsError("Image::View: u16 pixels cannot be float32");
+  if (pixels == nullptr) throw OptionsError("Image::View: no pixels");
+  Image view;
+  view.width_px_ = width_px;
+  view.height_px_ = height_px;
+  view.format_ = format;
+  view.view_u16_ = pixels;
+  return view;
+}
+
+Image Image::View(const float* pixels, int width_px, int height_px) {
+  CheckViewSize(width_px, height_px);
+  if (pixels == nullptr) throw OptionsError("Image::View: no pixels");
+  Image view;
+  view.width_px_ = width_px;
+  view.height_px_ = height_px;
+  view.format_ = PixelFormat::kFloat32;
+  view.view_f32_ = pixels;
+  return view;
+}
+
 const uint16_t* Image::u16_row(int y) const {
   if (!is_integer()) throw Error("Image: u16_row() on a float image");
-  return u16_.data() + static_cast<size_t>(y) * width_px_;
+  return (view_u16_ ? view_u16_ : u16_.data()) + static_cast<size_t>(y) * width_px_;
 }
 uint16_t* Image::u16_row(int y) {
   if (!is_integer()) throw Error("Image: u16_row() on a float image");
+  if (is_view()) throw Error("Image: a view is read-only");
   return u16_.data() + static_cast<size_t>(y) * width_px_;
 }
 const float* Image::f32_row(int y) const {
   if (is_integer()) throw Error("Image: f32_row() on an integer image");
-  return f32_.data() + static_cast<size_t>(y) * width_px_;
+  return (view_f32_ ? view_f32_ : f32_.data()) + static_cast<size_t>(y) * width_px_;
 }
 float* Image::f32_row(int y) {
   if (is_integer()) throw Error("Image: f32_row() on an integer image");
+  if (is_view()) throw Error("Image: a view is read-only");
   return f32_.data() + static_cast<size_t>(y) * width_px_;
 }
 
 void Image::set(int x, int y, double value_adu) {
+  if (is_view()) throw Error("Image: a view is read-only");
   const size_t i = static_cast<size_t>(y) * width_px_ + x;
   if (is_integer()) {
     const double top = format_ == PixelFormat::kUint8 ? 255.0 : 65535.0;

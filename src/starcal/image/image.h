@@ -48,6 +48,14 @@ class Image {
   Image() = default;
   // A zero-filled image; throws OptionsError unless width_px, height_px > 0.
   Image(int width_px, int height_px, PixelFormat format);
+  // A read-only view of pixels the caller owns and keeps alive while the view is used (e.g. a
+  // C-contiguous numpy array): row-major, width_px values per row, no copy. format kUint16 for
+  // u16 data (kUint8 for u16 data holding 0..255), kFloat32 for f32 data. The mutable row
+  // accessors and set() throw Error on a view. Throws OptionsError unless the sizes are positive.
+  static Image View(const uint16_t* pixels, int width_px, int height_px, PixelFormat format);
+  static Image View(const float* pixels, int width_px, int height_px);
+  // True for a view of external pixels (View), false for an image owning its pixels.
+  bool is_view() const { return view_u16_ != nullptr || view_f32_ != nullptr; }
 
   int width_px() const { return width_px_; }
   int height_px() const { return height_px_; }
@@ -65,7 +73,8 @@ class Image {
   // Pixel value (ADU) at column x, row y, whatever the storage; no bounds check beyond assert.
   double at(int x, int y) const {
     const size_t i = static_cast<size_t>(y) * width_px_ + x;
-    return is_integer() ? static_cast<double>(u16_[i]) : static_cast<double>(f32_[i]);
+    if (is_integer()) return static_cast<double>(view_u16_ ? view_u16_[i] : u16_[i]);
+    return static_cast<double>(view_f32_ ? view_f32_[i] : f32_[i]);
   }
   // Sets the pixel at (x, y); integer formats round and clamp to the format's range.
   void set(int x, int y, double value_adu);
@@ -89,6 +98,8 @@ class Image {
   PixelFormat format_ = PixelFormat::kUint16;
   std::vector<uint16_t, detail::PixelAllocator<uint16_t>> u16_;
   std::vector<float, detail::PixelAllocator<float>> f32_;
+  const uint16_t* view_u16_ = nullptr;  // external pixels of a View (u16_ then empty)
+  const float* view_f32_ = nullptr;     // external pixels of a View (f32_ then empty)
   std::map<std::string, std::string> metadata_;
 };
 

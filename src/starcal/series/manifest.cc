@@ -102,7 +102,7 @@ Parity ParseParity(const Node& n, const std::string& key) {
 }  // namespace
 
 Manifest ParseManifest(const std::string& text, const std::string& source,
-                       const std::string& folder) {
+                       const std::string& folder, bool frames_stars_in_memory) {
   json root;
   try {
     root = json::parse(text);
@@ -194,7 +194,7 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
     else f.velocity_km_s = m.velocity_km_s;
     if (fr.Has("image")) f.image_path = Resolve(folder, fr.String("image"));
     if (fr.Has("detections")) f.detections_path = Resolve(folder, fr.String("detections"));
-    if (f.image_path.empty() && f.detections_path.empty())
+    if (f.image_path.empty() && f.detections_path.empty() && !frames_stars_in_memory)
       fr.Fail("image", "the frame has neither 'image' nor 'detections'");
     for (const std::string* p : {&f.image_path, &f.detections_path})
       if (!p->empty() && !fs::exists(*p))

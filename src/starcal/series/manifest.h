@@ -78,8 +78,10 @@ struct Manifest {
 // e.g. "m.json: frames[3].time_utc: missing", or a missing image/detections file.
 Manifest ReadManifest(const std::string& path);
 // Parses a manifest from JSON text (source names it in errors; folder is the base of paths).
+// With frames_stars_in_memory, a frame may give neither 'image' nor 'detections': the caller
+// (library or Python) attaches its FrameSpec::detections or ::image before the run.
 Manifest ParseManifest(const std::string& text, const std::string& source,
-                       const std::string& folder);
+                       const std::string& folder, bool frames_stars_in_memory = false);
 // The manifest as JSON (paths made relative to `folder` when they lie below it).
 nlohmann::json ManifestToJson(const Manifest& manifest, const std::string& folder);
 
