@@ -45,7 +45,7 @@ void BindPipeline(py::module_& module);
 
 namespace starcal::python {
 
-// The detections of a dict of equal-length arrays (x_px, y_px required; flux, snr, fwhm_px,
+// The detections of a dict of equal-length arrays (x_px, y_px, flux required; snr, fwhm_px,
 // sigma_px, flags optional), as starcal.detect returns; throws OptionsError naming `what`.
 std::vector<detect::Detection> DetectionsFromPython(const py::handle& detections, const char* what);
 // An image of a 2-D numpy array: uint16 and float32 C-contiguous arrays are viewed without a

@@ -1,5 +1,6 @@
 // starcal.read_image and starcal.detect: star detection on numpy arrays.
 #include <climits>
+#include <cmath>
 #include <cstring>
 
 #include "bind_common.h"
@@ -95,7 +96,7 @@ image::Image ImageFromArray(const py::array& pixels, const py::handle& metadata,
                        "; expected a 2-D (rows, columns) array of one channel");
   if (pixels.shape(0) > INT_MAX || pixels.shape(1) > INT_MAX) throw OptionsError(name + ": too large");
   const int height = static_cast<int>(pixels.shape(0)), width = static_cast<int>(pixels.shape(1));
-  const py::dtype dtype = pixels.dtype();
+  py::dtype dtype = pixels.dtype();
   const bool native = dtype.byteorder() != '>' && dtype.byteorder() != '!';
   const bool is_u8 = dtype.is(py::dtype::of<uint8_t>());
   const bool is_u16 = native && dtype.kind() == 'u' && dtype.itemsize() == 2;
@@ -133,14 +134,14 @@ std::vector<detect::Detection> DetectionsFromPython(const py::handle& detections
   if (!py::isinstance<py::dict>(detections))
     throw OptionsError(name + ": expected a dict of arrays (x_px, y_px, ...) as starcal.detect returns");
   const py::dict d = detections.cast<py::dict>();
-  for (const char* key : {"x_px", "y_px"})
+  for (const char* key : {"x_px", "y_px", "flux"})
     if (!d.contains(key)) throw OptionsError(name + ": no '" + key + "' array");
   std::map<std::string, py::array_t<double>> columns;
   py::ssize_t n = -1;
   for (const char* key : {"x_px", "y_px", "flux", "snr", "fwhm_px", "sigma_px", "flags"}) {
     if (!d.contains(key)) continue;
     const std::string column = name + "['" + key + "']";
-    const py::array raw = py::array::ensure(d[key]);
+    py::array raw = py::array::ensure(d[key]);
     if (!raw || raw.ndim() != 1) throw OptionsError(column + ": expected a 1-D array");
     bool single = false;
     py::array_t<double> a = PointsArray(raw.reshape({raw.shape(0), py::ssize_t{1}}), 1, column.c_str(), &single);
@@ -157,11 +158,16 @@ std::vector<detect::Detection> DetectionsFromPython(const py::handle& detections
     det.y_px = columns["y_px"].at(i, 0);
     if (!std::isfinite(det.x_px) || !std::isfinite(det.y_px))
       throw OptionsError(name + ": star " + std::to_string(i) + " has a non-finite position");
-    if (columns.count("flux")) det.flux = columns["flux"].at(i, 0);
+    det.flux = columns["flux"].at(i, 0);
     if (columns.count("snr")) det.snr = columns["snr"].at(i, 0);
     if (columns.count("fwhm_px")) det.fwhm_px = columns["fwhm_px"].at(i, 0);
     if (columns.count("sigma_px")) det.sigma_px = columns["sigma_px"].at(i, 0);
-    if (columns.count("flags")) det.flags = static_cast<uint32_t>(columns["flags"].at(i, 0));
+    if (columns.count("flags")) {
+      const double f = columns["flags"].at(i, 0);
+      if (!(f >= 0 && f <= 4294967295.0 && f == std::floor(f)))
+        throw OptionsError(name + ": star " + std::to_string(i) + ": flags must be a non-negative whole number");
+      det.flags = static_cast<uint32_t>(f);
+    }
   }
   return out;
 }

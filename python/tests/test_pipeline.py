@@ -81,7 +81,7 @@ def test_calibrate_in_memory_detections_matches_the_file_run(sim_series, catalog
     folder = os.path.dirname(sim_manifest(sim_series))
     for frame in manifest["frames"]:
         csv = read_csv(os.path.join(folder, frame["detections"]))
-        frame["detections"] = {k: np.asarray(csv[k]) for k in ["x_px", "y_px", "flux", "sigma_px"] if k in csv}
+        frame["detections"] = {k: np.asarray(csv[k]) for k in ["x_px", "y_px", "flux", "snr", "fwhm_px", "sigma_px", "flags"] if k in csv}
     r = starcal.calibrate(manifest, "joint", catalog=catalog)
     assert_same_calibration(r.calibration_json, cli_calibration(sim_series))
 
@@ -95,7 +95,7 @@ def test_identify_matches_the_cli(sim_series, catalog, tmp_path):
     cli = read_csv(tmp_path / "id" / "frames.csv")
     frame = manifest["frames"][0]
     dets = read_csv(os.path.join(folder, frame["detections"]))
-    dets = {k: dets[k] for k in ["x_px", "y_px", "flux", "sigma_px"] if k in dets}
+    dets = {k: dets[k] for k in ["x_px", "y_px", "flux", "snr", "fwhm_px", "sigma_px", "flags"] if k in dets}
     hint = frame.get("pointing_hint")
     r = starcal.identify(dets, manifest["camera"], hint=hint, time_utc=frame["time_utc"], catalog=catalog)
     assert r["identified"], r["reason"]
@@ -131,9 +131,9 @@ def test_pipeline_errors(sim_series, catalog, tmp_path):
         starcal.calibrate({"camera": {"width_px": 10, "height_px": 10, "pixel_pitch_um": 5, "focal_length_mm": 10},
                            "frames": [{"id": "a", "time_utc": "2020-01-01T00:00:00Z"}]}, catalog=catalog)
     with pytest.raises(ValueError, match="time_utc"):
-        starcal.identify({"x_px": [1.0], "y_px": [2.0]}, {"width_px": 10, "height_px": 10, "pixel_pitch_um": 5,
+        starcal.identify({"x_px": [1.0], "y_px": [2.0], "flux": [1.0]}, {"width_px": 10, "height_px": 10, "pixel_pitch_um": 5,
                                                           "focal_length_mm": 10}, catalog=catalog)
     with pytest.raises(ValueError, match="non-finite"):
-        starcal.identify({"x_px": [np.nan], "y_px": [2.0]}, {"width_px": 10, "height_px": 10, "pixel_pitch_um": 5,
+        starcal.identify({"x_px": [np.nan], "y_px": [2.0], "flux": [1.0]}, {"width_px": 10, "height_px": 10, "pixel_pitch_um": 5,
                                                              "focal_length_mm": 10},
                          time_utc="2020-01-01T00:00:00Z", catalog=catalog)
