@@ -73,8 +73,8 @@ keep = count >= 3
 fig, ax = plt.subplots(figsize=(7, 5.6), dpi=80)
 ax.scatter(x, y, s=2, c="0.75", label=f"{used.sum()} stars used")
 q = ax.quiver(cx.ravel()[keep], cy.ravel()[keep], mean_x[keep], mean_y[keep], angles="xy", scale_units="xy",
-              scale=0.0005, color="C3", width=0.004)
-ax.quiverkey(q, 0.83, 1.03, 0.05, "0.05 px", labelpos="E")
+              scale=0.0012, color="C3", width=0.004)
+ax.quiverkey(q, 0.95, -0.1, 0.05, "0.05 px", labelpos="W")
 ax.set_xlim(0, 1024), ax.set_ylim(768, 0), ax.set_aspect("equal")
 ax.set_xlabel("x (px)"), ax.set_ylabel("y (px)")
 ax.set_title(f"tetra3, 8 frames: mean residual per cell (RMS {run.fit['residual_rms_px']:.3f} px)", fontsize=10)

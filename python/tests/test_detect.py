@@ -28,10 +28,10 @@ def assert_same_stars(py, cli):
     assert len(py["x_px"]) == len(cli["x_px"]) > 0
     for name in ["x_px", "y_px", "sigma_px", "fwhm_px"]:
         if name in cli:
-            assert np.max(np.abs(py[name] - cli[name])) <= 1e-6, name
+            np.testing.assert_allclose(py[name], cli[name], rtol=0, atol=1e-6, equal_nan=True, err_msg=name)
     for name in ["flux", "snr"]:
         if name in cli:
-            np.testing.assert_allclose(py[name], cli[name], rtol=1e-9, err_msg=name)
+            np.testing.assert_allclose(py[name], cli[name], rtol=1e-9, equal_nan=True, err_msg=name)
     if "flags" in cli:
         np.testing.assert_array_equal(py["flags"], cli["flags"].astype(np.uint32))
 
@@ -67,10 +67,11 @@ def test_float32_and_uint8_arrays(sim_images):
     root, manifest = sim_images
     pixels, metadata = starcal.read_image(os.path.join(root, manifest["frames"][0]["image"]))
     as_u16 = starcal.detect(pixels, metadata=metadata)
-    # The same values as float32: same stars (saturation given, as float data has none).
-    as_f32 = starcal.detect(pixels.astype(np.float32), saturation_adu=65535.0, metadata=metadata)
-    assert len(as_f32["x_px"]) == len(as_u16["x_px"])
-    assert np.max(np.abs(as_f32["x_px"] - as_u16["x_px"])) <= 1e-6
+    # The same values as float32 (the file's SATURATE keyword applies to both): the same stars.
+    as_f32 = starcal.detect(pixels.astype(np.float32), metadata=metadata)
+    assert len(as_f32["x_px"]) == len(as_u16["x_px"]) > 10
+    for name in ["x_px", "y_px", "flags"]:
+        np.testing.assert_array_equal(as_f32[name], as_u16[name], err_msg=name)
     # uint8 (widened into a copy) is accepted and finds stars on a scaled copy.
     scaled = np.clip(pixels.astype(np.float64) / 256.0, 0, 255).astype(np.uint8)
     assert len(starcal.detect(scaled)["x_px"]) > 0
