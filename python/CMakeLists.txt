@@ -1,11 +1,11 @@
 # The `starcal` Python module (pybind11): build/python/starcal.cpython-*.so, installed into
-# lib/python3/dist-packages under the prefix (where Debian's python3 finds it), tested by
-# python/tests through ctest (docs/python.md).
+# lib/python3.X/dist-packages under the prefix (Debian's python3 searches it under /usr/local
+# and /usr), tested by python/tests through ctest (docs/python.md).
 pybind11_add_module(starcal_python MODULE module.cc bind_calibration.cc bind_detect.cc bind_pipeline.cc)
 set_target_properties(starcal_python PROPERTIES OUTPUT_NAME starcal
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(starcal_python PRIVATE starcal_calibration starcal_pipeline starcal_report fmt::fmt)
-set(STARCAL_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+set(STARCAL_PYTHON_INSTALL_DIR "lib/python${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}/dist-packages" CACHE STRING
     "Where cmake --install puts the Python module, relative to the prefix")
 install(TARGETS starcal_python LIBRARY DESTINATION ${STARCAL_PYTHON_INSTALL_DIR})
 
