@@ -485,10 +485,21 @@ void BindPipeline(py::module_& m) {
         std::filesystem::create_directories(dir);
         std::unique_ptr<PyRun> r = RunPipeline(manifest, method, catalog, dir, py::dict(kw));
         r->written = pipeline::WriteRunOutputs(r->run, dir, r->provenance, r->pixel_pitch_um);
-        if (report) {
-          py::gil_scoped_release release;
-          const report::ReportSummary s = report::WriteReport(dir, report::ReportOptions{});
-          r->written.push_back("report.html");
+        if (report) {  // as `starcal run`: a report that cannot be built (no Plotly.js) is a warning
+          std::string failure;
+          {
+            py::gil_scoped_release release;
+            try {
+              report::WriteReport(dir, report::ReportOptions{});
+            } catch (const Error& e) {
+              failure = e.what();
+            }
+          }
+          if (failure.empty()) {
+            r->written.push_back("report.html");
+          } else if (PyErr_WarnEx(PyExc_UserWarning, ("no report.html: " + failure).c_str(), 1) < 0) {
+            throw py::error_already_set();
+          }
         }
         return r;
       },
@@ -496,7 +507,7 @@ void BindPipeline(py::module_& m) {
       py::arg("catalog") = py::none(), py::arg("report") = true,
       (std::string("The whole chain as `starcal run`: identify -> calibrate -> series analyses (distortion "
                    "degree >= 1) -> outputs in `out` (calibration.json, frames.csv, stars.csv, analysis/) -> "
-                   "report.html (report=False: none; raises Error when Plotly.js is missing). Returns a "
+                   "report.html (report=False: none; a warning when it cannot be built, e.g. Plotly.js missing). Returns a "
                    "CalibrationRun. ") + kPipelineOptionsDoc).c_str());
 }
 

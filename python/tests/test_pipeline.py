@@ -1,6 +1,7 @@
 """starcal.identify, starcal.calibrate and starcal.run against the CLI on the same inputs."""
 import json
 import os
+import warnings
 
 import numpy as np
 import pytest
@@ -111,7 +112,13 @@ def test_identify_matches_the_cli(sim_series, catalog, tmp_path):
 
 
 def test_run_writes_the_outputs(sim_series, catalog, tmp_path):
-    r = starcal.run(sim_manifest(sim_series), tmp_path / "run", catalog=catalog, report=False)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        r = starcal.run(sim_manifest(sim_series), tmp_path / "run", catalog=catalog, report=True)
+    # report.html, or (Plotly.js not installed) the CLI's warning instead.
+    no_report = [w for w in caught if "no report.html" in str(w.message)]
+    assert (tmp_path / "run" / "report.html").exists() == (not no_report)
+    assert ("report.html" in r.files) == (not no_report)
     for name in ["calibration.json", "frames.csv", "stars.csv"]:
         assert (tmp_path / "run" / name).exists(), name
     assert (tmp_path / "run" / "analysis").is_dir()
