@@ -1,3 +1,3 @@
 starcal_test(test_image
-  SOURCES image_io_test.cc render_test.cc write_helpers.cc
+  SOURCES image_io_test.cc image_view_test.cc render_test.cc write_helpers.cc
   DEPS starcal_image PkgConfig::CFITSIO TIFF::TIFF PNG::PNG JPEG::JPEG)
