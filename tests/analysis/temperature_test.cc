@@ -90,8 +90,8 @@ TEST(Temperature, RecoversSlopeOnT4AndModelMapsWithinBudget) {
   ASSERT_TRUE(with.ok && with.focal_per_frame) << with.reason;
   for (const auto& e : with.exposures)
     for (int k = 0; k < 2; ++k) EXPECT_NEAR(e.scatter_arcsec[k] / e.predicted_arcsec[k], 1.0, 0.35) << k;
-  EXPECT_THROW(CameraAtTemperature(c.r.camera, nlohmann::json{{"type", "spline"}}, 20, "x.json"), InputError);
-  EXPECT_THROW(CameraAtTemperature(c.r.camera, nlohmann::json{{"type", "polynomial"}}, 20, "x.json"), InputError);
+  EXPECT_THROW(TemperatureLaw::FromJson(nlohmann::json{{"type", "spline"}}, "x.json"), InputError);
+  EXPECT_THROW(TemperatureLaw::FromJson(nlohmann::json{{"type", "polynomial"}}, "x.json"), InputError);
 }
 
 TEST(Temperature, BadInputSkippedWithReason) {
