@@ -39,14 +39,14 @@ TEST(PipelineRun, InMemoryFramesGiveTheFileResultAndMatchTheTruth) {
 
   RunOptions options;
   options.calibration.distortion_degree = 3;
-  const RunResult a = Run(options, from_files, cat);
+  const RunResult a = pipeline::Run(options, from_files, cat);
 
   series::Manifest in_memory = from_files;
   for (auto& f : in_memory.frames) {
     f.detections = std::make_shared<const std::vector<detect::Detection>>(series::ReadDetectionsCsv(f.detections_path));
     f.detections_path.clear();
   }
-  const RunResult b = Run(options, in_memory, cat);
+  const RunResult b = pipeline::Run(options, in_memory, cat);
   ASSERT_EQ(a.frames.size(), 12u);
   ASSERT_EQ(b.frames.size(), 12u);
   EXPECT_EQ(a.calibration.camera.focal_length_mm, b.calibration.camera.focal_length_mm);
@@ -67,7 +67,7 @@ TEST(PipelineRun, InMemoryFramesGiveTheFileResultAndMatchTheTruth) {
   // A frame with two sources of stars is reported, not guessed.
   series::Manifest both = in_memory;
   both.frames[0].detections_path = from_files.frames[0].detections_path;
-  const RunResult c = Run(options, both, cat);
+  const RunResult c = pipeline::Run(options, both, cat);
   EXPECT_EQ(c.reports[0].status, "unreadable");
   EXPECT_NE(c.reports[0].reason.find("more than one"), std::string::npos) << c.reports[0].reason;
   EXPECT_EQ(c.frames.size(), 11u);
