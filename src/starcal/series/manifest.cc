@@ -248,7 +248,7 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
       if (!f.image_path.empty() || !f.detections_path.empty())
         fr.Fail(f.image_path.empty() ? "detections" : "image", "a planned frame has no image or detections");
       if (!f.pointing_hint) fr.Fail("pointing_hint", "missing (a planned frame needs its pointing)");
-    } else if (f.image_path.empty() && f.detections_path.empty()) {
+    } else if (f.image_path.empty() && f.detections_path.empty() && options.frame_data != FrameData::kInMemory) {
       fr.Fail("image", "the frame has neither 'image' nor 'detections'");
     }
     if (!f.image_path.empty() && !f.detections_path.empty())

@@ -77,7 +77,9 @@ struct Manifest {
 
 // What the frames carry: observed frames an image or detections; planned frames (`starcal
 // plan`) only their pointing (pointing_hint required), neither an image nor detections.
-enum class FrameData { kObserved, kPlanned };
+// In-memory frames (library and Python callers) may give neither: the caller fills
+// FrameSpec::detections or FrameSpec::image afterwards.
+enum class FrameData { kObserved, kPlanned, kInMemory };
 
 // How a manifest is read.
 struct ManifestOptions {
@@ -92,6 +94,8 @@ struct ManifestOptions {
 // a readable regular file.
 Manifest ReadManifest(const std::string& path, const ManifestOptions& options = {});
 // Parses a manifest from JSON text (source names it in errors; folder is the base of paths).
+// With options.frame_data kInMemory, a frame may give neither 'image' nor 'detections': the
+// caller (library or Python) attaches its FrameSpec::detections or ::image before the run.
 Manifest ParseManifest(const std::string& text, const std::string& source,
                        const std::string& folder, const ManifestOptions& options = {});
 // The manifest as JSON (paths made relative to `folder` when they lie below it).
