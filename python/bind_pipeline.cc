@@ -131,6 +131,9 @@ py::dict IdentificationToPython(const calibrate::FrameReport& r) {
   d["status"] = r.status;
   d["reason"] = r.reason;
   d["stars_detected"] = r.stars_detected;
+  // Lost in space: the chance of an accidental pattern match; None when identified from a hint.
+  d["false_match_probability"] =
+      std::isnan(r.false_match_probability) ? py::object(py::none()) : py::object(py::float_(r.false_match_probability));
   d["cam_from_icrs"] = QuaternionArray(id.cam_from_icrs);
   const Pointing p = PointingFromCamFromIcrs(id.cam_from_icrs);
   d["boresight_ra_deg"] = p.ra_rad * kRadToDeg;
@@ -408,6 +411,7 @@ void BindPipeline(py::module_& m) {
       "projects the catalogue). time_utc: ISO 8601 UTC (required); site: the manifest's site block (None: in "
       "space). Returns a dict (a list of dicts for a list): identified, status, reason, cam_from_icrs (w, x, y, "
       "z; v_cam = R v_icrs), boresight_ra_deg, boresight_dec_deg, roll_deg, focal_length_mm (fitted), "
+      "false_match_probability (lost in space; None from a hint), "
       "residual_rms_px, stars_detected, matches (dict "
       "of arrays detection_index, catalog_id (HIP), catalog_index, x_px, y_px, direction_icrs (N, 3), v_mag, "
       "b_v, spectral_class). Options: threads, match_tolerance_px, pattern_database, refraction_apparent, "

@@ -107,6 +107,8 @@ def test_identify_matches_the_cli(sim_series, catalog, tmp_path):
     # Lost in space (no hint) finds the same attitude within 1 arcsec.
     lis = starcal.identify(dets, manifest["camera"], time_utc=frame["time_utc"], catalog=catalog)
     assert lis["identified"], lis["reason"]
+    assert r["false_match_probability"] is None  # from the hint
+    assert 0 <= lis["false_match_probability"] < 1e-9  # the identifier's acceptance threshold
     angle = 2 * np.arccos(min(1.0, abs(np.dot(lis["cam_from_icrs"], q_cli))))
     assert np.degrees(angle) * 3600 < 1.0
 

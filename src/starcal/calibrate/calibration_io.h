@@ -24,6 +24,9 @@ struct FrameReport {
   double identification_rms_um = NAN;           // residual RMS of the identification fit (um)
   identify::IdentifiedFrame identification;     // stars and attitude from identification
   std::optional<FrameSolution> solution;        // calibration outcome
+  // Lost-in-space frames: the chance that the pattern match arose by accident (LisResult); NaN
+  // for frames identified from a pointing hint, or taken from a resume cache.
+  double false_match_probability = NAN;
   std::string status = "ok";                    // ok | rejected | unidentified | unreadable
   std::string reason;
 };

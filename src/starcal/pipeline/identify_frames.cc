@@ -138,6 +138,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
       return r;
     }
     hint = lis.cam_from_icrs;
+    r.false_match_probability = lis.false_match_probability;
     cam.focal_length_mm = lis.focal_length_mm;
     guided.max_pointing_error_deg = 0.3;
     guided.max_focal_error = 0.01;
