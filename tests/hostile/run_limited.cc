@@ -1,4 +1,11 @@
 #include "run_limited.h"
+#if defined(__SANITIZE_ADDRESS__)
+#define STARCAL_RUN_LIMITED_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define STARCAL_RUN_LIMITED_ASAN 1
+#endif
+#endif
 
 #include <fcntl.h>
 #include <sys/resource.h>
@@ -38,9 +45,14 @@ LimitedRun RunLimited(const std::vector<std::string>& args, const std::string& w
     const int null_in = ::open("/dev/null", O_RDONLY);
     if (null_in >= 0) ::dup2(null_in, STDIN_FILENO);
     if (::chdir(work_dir.c_str()) != 0) ::_exit(126);
+    // An address-space cap cannot apply to a sanitized program: ASan reserves terabytes of
+    // shadow address space at start-up. The sanitized suite checks the rest (time, exit code,
+    // message, no output); the normal suite checks the memory cap.
+#ifndef STARCAL_RUN_LIMITED_ASAN
     const rlim_t bytes = static_cast<rlim_t>(memory_mib) << 20;
     const struct rlimit limit = {bytes, bytes};
     ::setrlimit(RLIMIT_AS, &limit);
+#endif
     if (file_size_kib > 0) {
       const rlim_t file_bytes = static_cast<rlim_t>(file_size_kib) << 10;
       const struct rlimit file_limit = {file_bytes, file_bytes};
