@@ -206,9 +206,13 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
     return k < result.covariance.rows() ? std::sqrt(std::max(0.0, result.covariance(k, k))) * 1e3 : 0.0;
   };
   std::printf("  f  = %.6f mm +- %.3f um\n", result.camera.focal_length_mm, sigma_um(2));
-  std::printf("  x0 = %.3f px (%+.2f um) +- %.3f um, y0 = %.3f px (%+.2f um) +- %.3f um\n",
-              result.camera.principal_point_px().x(), result.camera.principal_point_mm.x() * 1e3, sigma_um(0),
-              result.camera.principal_point_px().y(), result.camera.principal_point_mm.y() * 1e3, sigma_um(1));
+  if (run.model_selection && run.model_selection->chosen.hold_principal_point)  // not fitted: no sigma to give
+    std::printf("  x0 = %.3f px, y0 = %.3f px: held (not determined by these data)\n",
+                result.camera.principal_point_px().x(), result.camera.principal_point_px().y());
+  else
+    std::printf("  x0 = %.3f px (%+.2f um) +- %.3f um, y0 = %.3f px (%+.2f um) +- %.3f um\n",
+                result.camera.principal_point_px().x(), result.camera.principal_point_mm.x() * 1e3, sigma_um(0),
+                result.camera.principal_point_px().y(), result.camera.principal_point_mm.y() * 1e3, sigma_um(1));
   std::printf("  residual RMS %.4f um (%.4f px), expected %.4f um; without distortion %.4f um\n",
               result.fit.residual_rms_um, result.fit.residual_rms_um / pitch, result.fit.expected_rms_um,
               result.fit.residual_rms_uncorrected_um);
