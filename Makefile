@@ -17,8 +17,13 @@ UNITY ?= ON
 UNITY_BATCH ?= 16
 UNITY_FLAGS = -DCMAKE_UNITY_BUILD=$(UNITY) -DCMAKE_UNITY_BUILD_BATCH_SIZE=$(UNITY_BATCH)
 SAN_BUILD ?= build-sanitize
-# Extra ctest arguments of the sanitized run (e.g. SAN_CTEST_ARGS="-L test_core" for a subset).
-SAN_CTEST_ARGS ?=
+# The long accuracy runs left out of the sanitized suite (1 350 of its 1 950 CPU seconds; with
+# them CI took 47 min): each repeats, on more frames or more noise draws, code that shorter sanitized
+# tests run too (docs/robustness.md lists the sibling of each). `make test` runs them all.
+SAN_LONG_TESTS = LisSimulated\.(SmallCameraStellarium|OgvtStellarium)$$|ImagesEndToEnd\.|ModelSelection\.FullSeries|FalseDetections\.PureNoiseFullFrame|CentroidAccuracy\..*/[23]$$|GaugeFixedPolynomial\.OrthogonalityByNumericalIntegration|PlanMonteCarlo\.|OpenCvExport\.(PolynomialField|BrownConrady)|Tetra3RealFrames\.ChosenModel
+# Extra ctest arguments of the sanitized run (SAN_CTEST_ARGS= for every test, or e.g.
+# SAN_CTEST_ARGS="-L test_core" for a subset).
+SAN_CTEST_ARGS ?= -E '$(SAN_LONG_TESTS)'
 # Optimisation of the sanitized build (-O1: ASan's reports stay exact, the tests run fast enough).
 SAN_OPT ?= -O1 -DNDEBUG
 SAN_ENV = ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \

@@ -22,9 +22,20 @@ def cli_path():
     return path
 
 
+def cli_environment():
+    """The environment of a starcal program run: this one without LD_PRELOAD. Under the
+    sanitized build ctest preloads clang's shared ASan runtime into python3 for the module,
+    while the starcal program carries its own static runtime: both in one process abort at
+    start ("incompatible ASan runtimes")."""
+    env = dict(os.environ)
+    env.pop("LD_PRELOAD", None)
+    return env
+
+
 def run_cli(*args):
     """Runs the starcal program; returns the CompletedProcess (stdout, stderr as text)."""
-    return subprocess.run([cli_path(), *map(str, args)], capture_output=True, text=True)
+    return subprocess.run([cli_path(), *map(str, args)], capture_output=True, text=True,
+                          env=cli_environment())
 
 
 def check_cli(*args):

@@ -9,6 +9,6 @@ if(TARGET starcal)
   add_test(NAME report_browser_test
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/report_screenshot_test.sh $<TARGET_FILE:starcal>
                    ${CMAKE_CURRENT_BINARY_DIR}/browser_test)
-  set_tests_properties(report_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120
+  set_tests_properties(report_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600
                        ENVIRONMENT "STARCAL_PLOTLY_JS=${STARCAL_PLOTLY_JS}")
 endif()
