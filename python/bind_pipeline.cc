@@ -238,8 +238,6 @@ std::unique_ptr<PyRun> RunPipeline(const py::handle& manifest, const std::string
   if (o.analyses) {
     o.analysis.series_fit.distortion_degree = o.calibration.distortion_degree;  // Run sets the chosen one
     o.analysis.series_fit.num_threads = 1;  // as the CLI: results independent of the thread count
-    // The CLI's default (tools/starcal/analysis_args.h); analysis::SelectionOptions says 5000000.
-    o.analysis.selection.search_node_limit = 500000;
     o.analysis_dir = analysis_dir;
   }
   RefuseUnknown(kwargs, "calibrate");

@@ -62,7 +62,7 @@ TEST(Calibration, NoConditionsIsTheCameraModel) {
   EXPECT_EQ(cal.focal_length_mm(), cam.focal_length_mm);
   EXPECT_TRUE(cal.uncertainty().known);
   EXPECT_EQ(cal.uncertainty().focal_length_um, 0.8);
-  for (const Eigen::Vector2d p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(511.5, 383.5), Eigen::Vector2d(1023, 767),
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(511.5, 383.5), Eigen::Vector2d(1023, 767),
                                   Eigen::Vector2d(-50, 800)}) {
     const Eigen::Vector3d d = cal.DirectionFromPixel(p);
     EXPECT_EQ(d, cam.DirectionFromPixel(p));  // the same arithmetic: bit-identical
@@ -149,10 +149,10 @@ TEST(Calibration, PixelPhaseCorrectsCentroidsAndInvertsExactly) {
 TEST(Calibration, OutsideTheDomainIsRefused) {
   const CameraModel cam = DistortedCamera();
   const Calibration cal(cam, "cal.json");
-  for (const Eigen::Vector2d p : {Eigen::Vector2d(1e308, 0), Eigen::Vector2d(NAN, 3), Eigen::Vector2d(-200, 10),
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(1e308, 0), Eigen::Vector2d(NAN, 3), Eigen::Vector2d(-200, 10),
                                   Eigen::Vector2d(10, 1e6)})
     EXPECT_THROW(cal.DirectionFromPixel(p), DomainError) << p.transpose();
-  for (const Eigen::Vector3d d : {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 1e-9),
+  for (const Eigen::Vector3d& d : {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 1e-9),
                                   Eigen::Vector3d(NAN, 0, 1), Eigen::Vector3d(1, 0, 0)})
     EXPECT_THROW(cal.PixelFromDirection(d), DomainError) << d.transpose();
   // A coefficient of 1e308 maps nothing to a finite direction: refused, not 0,0,0 or nan.

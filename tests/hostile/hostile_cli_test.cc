@@ -83,7 +83,9 @@ class Hostile : public ::testing::Test {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_EQ(r.err.rfind("starcal: ", 0), 0u) << r.err;
     for (const auto& n : needles) EXPECT_NE(r.err.find(n), std::string::npos) << "'" << n << "' not in: " << r.err;
-    if (!out.empty()) EXPECT_FALSE(fs::exists(Path(out))) << Path(out) << " left behind";
+    if (!out.empty()) {
+      EXPECT_FALSE(fs::exists(Path(out))) << Path(out) << " left behind";
+    }
   }
 
   std::string dir_;

@@ -12,22 +12,24 @@ namespace starcal::report {
 namespace {
 
 TEST(CellGrid, CellsOfPixelsAndClamping) {
-  const CellGrid paper{5120, 3840, 20, 20};  // 256 x 192 px cells (SPEC section 1)
-  EXPECT_EQ(paper.CellColumn(255.9), 0);
-  EXPECT_EQ(paper.CellColumn(256.0), 1);
-  EXPECT_EQ(paper.CellRow(191.9), 0);
-  EXPECT_EQ(paper.CellRow(192.0), 1);
+  // 256 x 192 px cells (SPEC section 1); the sensor spans [-0.5, 5119.5) x [-0.5, 3839.5) px.
+  const CellGrid paper{5120, 3840, 20, 20};
+  EXPECT_EQ(paper.CellColumn(255.4), 0);
+  EXPECT_EQ(paper.CellColumn(255.5), 1);
+  EXPECT_EQ(paper.CellRow(191.4), 0);
+  EXPECT_EQ(paper.CellRow(191.5), 1);
   EXPECT_EQ(paper.CellColumn(5119.4), 19);
   EXPECT_EQ(paper.CellColumn(5120.3), 19);  // beyond the edge: last cell
   EXPECT_EQ(paper.CellColumn(-0.4), 0);
-  EXPECT_EQ(paper.CellIndex({256.0, 192.0}), 21);
-  EXPECT_DOUBLE_EQ(paper.CellCentrePx(0, 0).x(), 128.0);
-  EXPECT_DOUBLE_EQ(paper.CellCentrePx(19, 19).y(), 3840.0 - 96.0);
+  EXPECT_EQ(paper.CellColumn(-7.0), 0);    // before the edge: first cell
+  EXPECT_EQ(paper.CellIndex({255.5, 191.5}), 21);
+  EXPECT_DOUBLE_EQ(paper.CellCentrePx(0, 0).x(), 127.5);
+  EXPECT_DOUBLE_EQ(paper.CellCentrePx(19, 19).y(), 3839.5 - 96.0);
 }
 
 TEST(FillMap, CountsAndFillCoefficient) {
   const CellGrid grid{100, 50, 4, 2};  // 25 x 25 px cells
-  const std::vector<Eigen::Vector2d> stars = {{0, 0},    {24.9, 24.9}, {25, 0},   {99.9, 49.9},
+  const std::vector<Eigen::Vector2d> stars = {{0, 0},    {24.4, 24.4}, {25, 0},   {99.9, 49.9},
                                               {-0.4, 10}, {100.2, 10},  {NAN, 3}};
   const FillMap map = ComputeFillMap(stars, grid);
   const std::vector<int> expected = {3, 1, 0, 1, 0, 0, 0, 1};

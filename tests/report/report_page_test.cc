@@ -45,7 +45,7 @@ std::string MakeFolder(const std::string& name) {
                   "frame_id,catalog_id,x_px,y_px,x_pred_px,y_pred_px,residual_x_um,residual_y_um,"
                   "residual_uncorrected_x_um,residual_uncorrected_y_um,mag,bv,spectral_class,flux,used\n"
                   "f</script>1,11,0,0,0,0,3,4,6,8,5.0,0.1,A,100,1\n"
-                  "f</script>1,12,24.9,24.9,0,0,0,0,0,0,5.5,0.5,F,100,1\n"
+                  "f</script>1,12,24.4,24.4,0,0,0,0,0,0,5.5,0.5,F,100,1\n"
                   "f</script>1,13,25,0,0,0,1,1,1,1,6.0,1.5,K,100,1\n"
                   "f2,14,99.9,49.9,0,0,1,1,2,2,6.5,1.5,K,100,1\n"
                   "f2,15,60,30,,,,,,,7.0,1.6,M,100,0\n");

@@ -19,7 +19,7 @@ struct AnalysisArgs {
   int min_points = 400, class_degree = 1, class_min_stars = 30;
   double target_kf = 0.99;
   double colour_max_p = 1e-3;              // colour term enters the model below this p-value
-  long long selection_search_nodes = 500000;  // exact frame-selection search budget
+  long long selection_search_nodes = analysis::SelectionOptions().search_node_limit;  // exact search budget
   bool no_series_maps = false;
 };
 

@@ -6,6 +6,7 @@
 #include <functional>
 #include <numeric>
 
+#include "starcal/camera/sensor_cells.h"
 #include "starcal/core/error.h"
 
 namespace starcal::analysis {
@@ -29,11 +30,11 @@ bool SelectionOptions::IsValid(std::string* error) const {
 }
 
 int CellOfPixel(const camera::SensorGeometry& sensor, const FillGrid& grid, const Eigen::Vector2d& px) {
-  // The sensor spans [-0.5, W - 0.5) x [-0.5, H - 0.5) in pixel coordinates.
-  const double fx = (px.x() + 0.5) / sensor.width_px, fy = (px.y() + 0.5) / sensor.height_px;
-  if (!(fx >= 0 && fx < 1 && fy >= 0 && fy < 1)) return -1;
-  const int c = std::min(grid.cols - 1, static_cast<int>(fx * grid.cols));
-  const int r = std::min(grid.rows - 1, static_cast<int>(fy * grid.rows));
+  // Outside the sensor [-0.5, W - 0.5) x [-0.5, H - 0.5): no cell.
+  if (!(px.x() >= -0.5 && px.x() < sensor.width_px - 0.5 && px.y() >= -0.5 && px.y() < sensor.height_px - 0.5))
+    return -1;
+  const int c = std::min(grid.cols - 1, camera::SensorCellAlongAxis(px.x(), sensor.width_px, grid.cols));
+  const int r = std::min(grid.rows - 1, camera::SensorCellAlongAxis(px.y(), sensor.height_px, grid.rows));
   return r * grid.cols + c;
 }
 

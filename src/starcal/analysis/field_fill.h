@@ -31,7 +31,8 @@ double FieldFill(const std::vector<int>& cells, const FillGrid& grid);
 struct SelectionOptions {
   double target_fill = 0.99;     // K_f to reach
   int min_points = 400;          // identified stars over the selected frames, at least
-  long long search_node_limit = 5000000;  // branch-and-bound nodes before giving up on proof
+  long long search_node_limit = 500000;  // branch-and-bound nodes before giving up on proof
+                                         // (then the greedy selection; the CLI's default)
   bool IsValid(std::string* error) const;
 };
 

@@ -15,9 +15,8 @@ namespace starcal::calibrate {
 
 namespace {
 
-constexpr double kMadToSigma = 1.4826;  // MAD -> sigma of a normal distribution
 constexpr int kMaxRejectionRounds = 5;
-constexpr double kUnknownSigmaMm = 0.3e-3;  // per-axis sigma when the detector gave none
+constexpr double kUnknownSigmaUm = 0.3;  // per-axis sigma when the detector gave none
 
 struct FrameOutcome {
   FrameSolution solution;
@@ -36,9 +35,7 @@ FrameOutcome SolveOneFrame(const CalibrationFrame& frame, int frame_index,
     const auto& o = frame.stars[j];
     measured_mm[j] = cam.sensor.SensorMmFromPixel(o.measured_px);
     distortion_mm[j] = cam.DistortionMm(measured_mm[j]);
-    const double pitch_mm = cam.sensor.pixel_pitch_um * 1e-3;
-    sigma_mm[j] = o.sigma_px > 0 ? std::hypot(o.sigma_px, sigma_floor_px) * pitch_mm
-                                 : std::max(kUnknownSigmaMm, sigma_floor_px * pitch_mm);
+    sigma_mm[j] = StarSigmaMm(o.sigma_px, cam.sensor.pixel_pitch_um, sigma_floor_px, kUnknownSigmaUm);
   }
   std::vector<bool> keep(n, true);
   FrameFitResult fit;
@@ -69,18 +66,15 @@ FrameOutcome SolveOneFrame(const CalibrationFrame& frame, int frame_index,
     start = fit.cam_from_icrs;
     if (outlier_sigma <= 0 || round == kMaxRejectionRounds) break;
     // Residuals of every star (kept or not) under the current attitude.
-    std::vector<double> abs_components;
+    std::vector<double> norms;
     std::vector<Eigen::Vector2d> residual_mm(n);
     for (size_t j = 0; j < n; ++j) {
       const Eigen::Vector3d v = fit.cam_from_icrs * frame.stars[j].direction_icrs;
       const Eigen::Vector2d ideal = cam.focal_length_mm * v.head<2>() / v.z();
       residual_mm[j] = (measured_mm[j] - cam.principal_point_mm + distortion_mm[j]) - ideal;
-      if (keep[j]) {
-        abs_components.push_back(std::abs(residual_mm[j].x()));
-        abs_components.push_back(std::abs(residual_mm[j].y()));
-      }
+      if (keep[j]) norms.push_back(residual_mm[j].norm());
     }
-    const double sigma = kMadToSigma * Median(abs_components);
+    const double sigma = RobustSigmaFromNorms(std::move(norms));
     bool changed = false;
     for (size_t j = 0; j < n; ++j) {
       const bool k = residual_mm[j].cwiseAbs().maxCoeff() <= outlier_sigma * sigma;

@@ -49,13 +49,12 @@ struct SeriesOutcome {
 FrameFitInput MakeInput(const CalibrationFrame& fr, const camera::SensorGeometry& sensor,
                         double default_sigma_um, const std::vector<bool>* used) {
   FrameFitInput in;
-  const double pitch_mm = sensor.pixel_pitch_um * 1e-3;
   for (size_t j = 0; j < fr.stars.size(); ++j) {
     if (used && !(*used)[j]) continue;
     const auto& o = fr.stars[j];
     in.measured_mm.push_back(sensor.SensorMmFromPixel(o.measured_px));
     in.directions_icrs.push_back(o.direction_icrs);
-    in.sigma_mm.push_back(o.sigma_px > 0 ? o.sigma_px * pitch_mm : default_sigma_um * 1e-3);
+    in.sigma_mm.push_back(StarSigmaMm(o.sigma_px, sensor.pixel_pitch_um, 0.0, default_sigma_um));
   }
   return in;
 }
@@ -159,8 +158,7 @@ SeriesOutcome CalibrateSeries(const std::vector<CalibrationFrame>& all, const st
         const Eigen::Vector2d m = sensor.SensorMmFromPixel(fr.stars[j].measured_px);
         const Eigen::Vector3d v = r * fr.stars[j].direction_icrs;
         const Eigen::Vector2d need_um = (f * v.head<2>() / v.z() - (m - Eigen::Vector2d(u0, v0))) * 1e3;
-        const double sig = fr.stars[j].sigma_px > 0 ? fr.stars[j].sigma_px * sensor.pixel_pitch_um
-                                                    : opt.default_sigma_um;
+        const double sig = StarSigmaMm(fr.stars[j].sigma_px, sensor.pixel_pitch_um, 0.0, opt.default_sigma_um) * 1e3;
         camera::PolynomialDistortion::BasisValues(degree, m.x() / radius, m.y() / radius, mono.data());
         const Eigen::Map<const Eigen::VectorXd> b(mono.data(), nt);
         const double w = 1.0 / (sig * sig);
@@ -188,13 +186,12 @@ SeriesOutcome CalibrateSeries(const std::vector<CalibrationFrame>& all, const st
           const Eigen::Vector2d m = sensor.SensorMmFromPixel(fr.stars[j].measured_px);
           const Eigen::Vector3d v = r * fr.stars[j].direction_icrs;
           const Eigen::Vector2d res = m - Eigen::Vector2d(u0, v0) + current.DistortionMm(m) - f * v.head<2>() / v.z();
-          const double sig = fr.stars[j].sigma_px > 0 ? fr.stars[j].sigma_px * sensor.pixel_pitch_um * 1e-3
-                                                      : opt.default_sigma_um * 1e-3;
+          const double sig = StarSigmaMm(fr.stars[j].sigma_px, sensor.pixel_pitch_um, 0.0, opt.default_sigma_um);
           per[k][j] = res.norm() / sig;
           if (out.used[k][j]) nr.push_back(per[k][j]);
         }
       }
-      const double sigma = Median(nr) / std::sqrt(2.0 * std::log(2.0));
+      const double sigma = RobustSigmaFromNorms(std::move(nr));
       for (size_t k = 0; k < nf; ++k)
         for (size_t j = 0; j < per[k].size(); ++j) out.used[k][j] = per[k][j] <= opt.outlier_threshold * sigma;
     }
@@ -324,7 +321,7 @@ CalibrationResult CalibrateStepwise(const std::vector<CalibrationFrame>& frames,
       if (st.used) {
         fss += st.residual_um.squaredNorm();
         ++fn;
-        const double sig = o.sigma_px > 0 ? o.sigma_px * sensor.pixel_pitch_um : options.default_sigma_um;
+        const double sig = StarSigmaMm(o.sigma_px, sensor.pixel_pitch_um, 0.0, options.default_sigma_um) * 1e3;
         sig_ss += sig * sig;
       } else {
         ++rejected;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "starcal/camera/sensor_cells.h"
 #include "starcal/core/error.h"
 
 namespace starcal::report {
@@ -20,13 +21,11 @@ bool CellGrid::IsValid(std::string* error) const {
 }
 
 int CellGrid::CellColumn(double x_px) const {
-  const int c = static_cast<int>(std::floor(x_px * cells_x / width_px));
-  return std::clamp(c, 0, cells_x - 1);
+  return std::clamp(camera::SensorCellAlongAxis(x_px, width_px, cells_x), 0, cells_x - 1);
 }
 
 int CellGrid::CellRow(double y_px) const {
-  const int r = static_cast<int>(std::floor(y_px * cells_y / height_px));
-  return std::clamp(r, 0, cells_y - 1);
+  return std::clamp(camera::SensorCellAlongAxis(y_px, height_px, cells_y), 0, cells_y - 1);
 }
 
 int CellGrid::CellIndex(const Eigen::Vector2d& px) const {
@@ -34,7 +33,7 @@ int CellGrid::CellIndex(const Eigen::Vector2d& px) const {
 }
 
 Eigen::Vector2d CellGrid::CellCentrePx(int column, int row) const {
-  return {(column + 0.5) * width_px / cells_x, (row + 0.5) * height_px / cells_y};
+  return {camera::SensorCellCentrePx(column, width_px, cells_x), camera::SensorCellCentrePx(row, height_px, cells_y)};
 }
 
 namespace {

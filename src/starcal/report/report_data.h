@@ -19,7 +19,7 @@ struct CellGrid {
 
   // True when the sizes and cell counts are positive; else fills *error.
   bool IsValid(std::string* error) const;
-  // Cell column/row of a pixel position: floor(x * cells_x / W), clamped to the grid.
+  // Cell column/row of a pixel position (camera/sensor_cells.h, the K_f rule), clamped to the grid.
   int CellColumn(double x_px) const;
   int CellRow(double y_px) const;
   // Row-major cell index (row * cells_x + column).

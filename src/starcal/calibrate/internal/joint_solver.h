@@ -64,7 +64,6 @@ class JointSolver {
       const Eigen::Quaterniond q = frames[i].cam_from_icrs.normalized();
       quats_[i] = {q.w(), q.x(), q.y(), q.z()};
     }
-    const double pitch_mm = sensor.pixel_pitch_um * 1e-3;
     sigma_known_ = true;
     for (size_t i = 0; i < frames.size(); ++i)
       for (size_t j = 0; j < frames[i].stars.size(); ++j) {
@@ -73,12 +72,8 @@ class JointSolver {
         p.frame = static_cast<int>(i);
         p.star = static_cast<int>(j);
         p.measured_mm = sensor.SensorMmFromPixel(o.measured_px);
-        if (o.sigma_px > 0) {
-          p.sigma_mm = std::hypot(o.sigma_px, options.sigma_floor_px) * pitch_mm;
-        } else {
-          p.sigma_mm = options.default_sigma_um * 1e-3;
-          sigma_known_ = false;
-        }
+        p.sigma_mm = StarSigmaMm(o.sigma_px, sensor.pixel_pitch_um, options.sigma_floor_px, options.default_sigma_um);
+        if (!(o.sigma_px > 0)) sigma_known_ = false;
         stars_.push_back(p);
         directions_.push_back(o.direction_icrs);
       }
@@ -362,8 +357,7 @@ class JointSolver {
       if (stars_[k].used) norms.push_back(n);
     }
     if (norms.size() < 10) return false;
-    // For a 2-D Gaussian the norm's median is sigma * sqrt(2 ln 2).
-    const double sigma = Median(norms) / std::sqrt(2.0 * std::log(2.0));
+    const double sigma = RobustSigmaFromNorms(std::move(norms));
     bool changed = false;
     for (size_t k = 0; k < stars_.size(); ++k) {
       if (!frame_used_[stars_[k].frame]) continue;
