@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "starcal/calibration/calibration.h"
 #include "starcal/camera/camera_json.h"
@@ -186,6 +187,44 @@ TEST(Calibration, MalformedBlocksNameTheFileAndKey) {
   j["distortion"]["terms"] = json::array();
   EXPECT_NE(message(j).find("bad.json"), std::string::npos) << message(j);
   EXPECT_NE(message(j).find("terms"), std::string::npos) << message(j);
+}
+
+
+// A flipped readout (camera/sensor_geometry.h) through calibration.json: written, loaded from
+// the file, and applied with every condition, it maps the mirrored pixel (W-1-x, y) to the
+// direction the normal calibration gives pixel (x, y), and back.
+TEST(Calibration, FlippedParityRoundTripsThroughTheFileAndMapsMirroredPixels) {
+  const CameraModel normal = DistortedCamera();
+  CameraModel flipped = normal;
+  flipped.sensor.parity = Parity::kFlipped;
+  const json j = FullCalibrationJson(flipped);
+  ASSERT_EQ(j.at("parity"), "flipped");
+  const std::string path = ::testing::TempDir() + "/flipped_calibration.json";
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    const std::string text = j.dump(2);
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+  }
+  const Calibration cal = Calibration::Load(path);
+  const Calibration reference = Calibration::FromJson(FullCalibrationJson(normal), "normal.json");
+  EXPECT_EQ(cal.sensor().parity, Parity::kFlipped);
+  EXPECT_EQ(camera::ToJson(cal.camera()), camera::ToJson(flipped));
+  EXPECT_NEAR(cal.principal_point_px().x(), 1023 - reference.principal_point_px().x(), 1e-9);
+  Conditions warm;
+  warm.temperature_c = 27.0;
+  warm.spectral_class = 'M';
+  warm.pixel_phase = true;
+  for (const Conditions& conditions : {Conditions(), warm}) {
+    for (const Eigen::Vector2d p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(300.2, 200.4), Eigen::Vector2d(1023, 767)}) {
+      const Eigen::Vector2d mirrored(1023 - p.x(), p.y());
+      const Eigen::Vector3d d = reference.DirectionFromPixel(p, conditions);
+      EXPECT_LT((cal.DirectionFromPixel(mirrored, conditions) - d).norm(), 1e-13);
+      EXPECT_LT((cal.PixelFromDirection(d, conditions) - mirrored).norm(), 1e-8);
+    }
+  }
+  std::remove(path.c_str());
 }
 
 }  // namespace

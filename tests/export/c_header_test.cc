@@ -155,5 +155,22 @@ TEST(CHeaderExport, BadInputs) {
   EXPECT_TRUE(TemperatureTableFromJson(calibration, testing::OgvtBrownConrady(), "cal.json").empty());
 }
 
+// A flipped readout parity: the header says so (PARITY_FLIPPED 1, column_sign -1) and, compiled
+// and run, maps pixels as the flipped model does.
+TEST(CHeaderExport, FlippedParityIsCarriedAndTheCompiledHeaderMatchesTheModel) {
+  camera::CameraModel flipped = testing::OgvtPolynomial(5, 3, 3.0);
+  flipped.sensor.parity = Parity::kFlipped;
+  CHeaderOptions options;
+  options.prefix = "ogvt";
+  const std::string header = CHeader(flipped, nullptr, options);
+  EXPECT_NE(header.find("#define OGVT_PARITY_FLIPPED 1"), std::string::npos);
+  EXPECT_NE(CHeader(testing::OgvtBrownConrady(), nullptr, options).find("#define OGVT_PARITY_FLIPPED 0"),
+            std::string::npos);
+  ExpectMatches(flipped, "polynomial5_flipped");
+  camera::CameraModel bc = testing::OgvtBrownConrady();
+  bc.sensor.parity = Parity::kFlipped;
+  ExpectMatches(bc, "brown_conrady_flipped");
+}
+
 }  // namespace
 }  // namespace starcal::exports

@@ -13,6 +13,7 @@
 #include "export_test_cameras.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
+#include "starcal/core/csv.h"
 #include "starcal/core/rotation.h"
 
 namespace starcal::exports {
@@ -117,6 +118,58 @@ TEST_F(ExportCli, BadInputsGiveOneLine) {
   const ProgramRun bad_format = Starcal(dir_, "export --calibration " + dir_ + "/calibration.json --format png" + out);
   EXPECT_EQ(bad_format.exit_code, 2);
   EXPECT_EQ(std::count(bad_format.err.begin(), bad_format.err.end(), '\n'), 1);
+}
+
+// A flipped calibration through the programs: `starcal map` maps the mirrored pixels to the
+// directions the normal calibration gives the originals, `export --format json` keeps the
+// parity, and the FITS-SIP header of a frame maps pixels as `map` + the frame's attitude.
+TEST_F(ExportCli, FlippedCalibrationMapsMirroredPixelsAndItsExportsAgree) {
+  camera::CameraModel flipped = model_;
+  flipped.sensor.parity = Parity::kFlipped;
+  nlohmann::json cal = camera::ToJson(flipped);
+  cal["temperature_model"] = {{"type", "none"}};
+  const std::string flipped_cal = dir_ + "/flipped.json";
+  WriteFileAtomic(flipped_cal, cal.dump(2));
+  std::string pixels = "x_px,y_px\n", mirrored = "x_px,y_px\n";
+  const auto grid = camera::PixelGridPx(model_.sensor, 9, 7);
+  for (const auto& px : grid) {
+    pixels += std::to_string(px.x()) + "," + std::to_string(px.y()) + "\n";
+    mirrored += std::to_string(5119.0 - px.x()) + "," + std::to_string(px.y()) + "\n";
+  }
+  WriteFileAtomic(dir_ + "/pixels.csv", pixels);
+  WriteFileAtomic(dir_ + "/mirrored.csv", mirrored);
+  ProgramRun r = Starcal(dir_, "map --calibration " + dir_ + "/calibration.json --pixels " + dir_ +
+                                   "/pixels.csv --out " + dir_ + "/normal_dirs.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = Starcal(dir_, "map --calibration " + flipped_cal + " --pixels " + dir_ + "/mirrored.csv --out " + dir_ +
+                        "/flipped_dirs.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto directions = [](const std::string& path) {
+    const CsvTable t = CsvTable::Read(path);
+    std::vector<Eigen::Vector3d> d;
+    for (size_t k = 0; k < t.num_rows(); ++k)
+      d.emplace_back(t.Number(k, t.Column("X")), t.Number(k, t.Column("Y")), t.Number(k, t.Column("Z")));
+    return d;
+  };
+  const auto normal_dirs = directions(dir_ + "/normal_dirs.csv"), flipped_dirs = directions(dir_ + "/flipped_dirs.csv");
+  ASSERT_EQ(normal_dirs.size(), grid.size());
+  ASSERT_EQ(flipped_dirs.size(), grid.size());
+  for (size_t k = 0; k < grid.size(); ++k) EXPECT_LT((normal_dirs[k] - flipped_dirs[k]).norm(), 1e-12) << k;
+
+  r = Starcal(dir_, "export --calibration " + flipped_cal + " --format json --out " + dir_ + "/flipped_camera.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(camera::CameraModelFromJson(nlohmann::json::parse(ReadFile(dir_ + "/flipped_camera.json")), "camera.json")
+                .sensor.parity,
+            Parity::kFlipped);
+  r = Starcal(dir_, "export --calibration " + flipped_cal + " --format fits-sip --frames-csv " + dir_ +
+                        "/frames.csv --frame-id b --out " + dir_ + "/b.txt");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.err, m, std::regex("forward max (\\S+) px")));
+  EXPECT_LT(std::stod(m[1]), 0.01);
+  r = Starcal(dir_, "export --calibration " + flipped_cal + " --format c-header --out " + dir_ + "/f.h");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(ReadFile(dir_ + "/f.h").find("_PARITY_FLIPPED 1"), std::string::npos);
 }
 
 }  // namespace

@@ -172,5 +172,30 @@ TEST(FitsSipExport, RejectsPoleAndBadQuaternion) {
   EXPECT_THROW(ComputeSipWcs(model, Eigen::Quaterniond(2, 0, 0, 0), FitsSipOptions()), OptionsError);
 }
 
+// A flipped readout parity: CD carries the mirror (its determinant changes sign), and the header,
+// evaluated by the independent TAN-SIP code above, maps pixels as the flipped model + attitude.
+TEST(FitsSipExport, FlippedParityMirrorsCdAndMapsPixelsLikeTheModel) {
+  for (const camera::CameraModel& normal : {testing::OgvtPolynomial(5, 4, 3.0), testing::OgvtBrownConrady()}) {
+    camera::CameraModel flipped = normal;
+    flipped.sensor.parity = Parity::kFlipped;
+    const Eigen::Quaterniond q = CamFromIcrsFromPointing(Pointing{1.2, 0.6, 0.4});
+    const SipErrors e = Check(flipped, q, true);
+    EXPECT_LT(e.forward_max_px, 0.01);
+    EXPECT_LT(e.inverse_max_px, 0.01);
+    const SipWcs n = ComputeSipWcs(normal, q, FitsSipOptions()), f = ComputeSipWcs(flipped, q, FitsSipOptions());
+    EXPECT_LT(n.cd_deg.determinant() * f.cd_deg.determinant(), 0.0);
+    EXPECT_NEAR(f.crpix.x(), 5121.0 - n.crpix.x(), 1e-6);  // 1-based: x' + 1 = W - x
+    EXPECT_NEAR(f.crpix.y(), n.crpix.y(), 1e-6);
+    for (const auto& px : testing::RandomPixels(normal.sensor, 50, 3)) {
+      const Eigen::Vector3d a = SipDirectionIcrs(n, px);
+      const Eigen::Vector3d b = SipDirectionIcrs(f, Eigen::Vector2d(5119.0 - px.x(), px.y()));
+      EXPECT_LT(std::atan2(a.cross(b).norm(), a.dot(b)) * normal.focal_length_mm / normal.sensor.pixel_pitch_mm(), 0.01);
+    }
+    std::printf("flipped %s: forward max %.2e px, inverse max %.2e px, det CD %.3e (normal %.3e) deg^2\n",
+                camera::DistortionKindName(normal.distortion_kind), e.forward_max_px, e.inverse_max_px,
+                f.cd_deg.determinant(), n.cd_deg.determinant());
+  }
+}
+
 }  // namespace
 }  // namespace starcal::exports

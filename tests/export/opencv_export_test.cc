@@ -199,5 +199,31 @@ TEST(OpenCvExport, BadOptionsAreRejected) {
   EXPECT_THROW(FitOpenCvCamera(testing::OgvtBrownConrady(), options), OptionsError);
 }
 
+// A flipped readout parity (camera/sensor_geometry.h) is carried by fx < 0: the YAML, evaluated
+// by the independent OpenCV equations above, maps the pixels as the flipped starcal model does,
+// and the mirrored pixel (W-1-x, y) of the normal camera's pixel to the same ray.
+TEST(OpenCvExport, FlippedParityIsANegativeFxAndMapsPixelsLikeTheModel) {
+  const camera::CameraModel normal = testing::OgvtBrownConrady();
+  camera::CameraModel flipped = normal;
+  flipped.sensor.parity = Parity::kFlipped;
+  const OpenCvCamera fit = FitOpenCvCamera(flipped, OpenCvFitOptions());
+  const std::string yaml = OpenCvYaml(fit, "flipped");
+  EXPECT_NE(yaml.find("parity flipped"), std::string::npos);
+  const YamlCamera c = ParseYaml(yaml);
+  const YamlCamera n = ParseYaml(OpenCvYaml(FitOpenCvCamera(normal, OpenCvFitOptions()), "normal"));
+  EXPECT_LT(c.k_matrix[0], 0.0);
+  EXPECT_GT(c.k_matrix[4], 0.0);
+  EXPECT_NEAR(c.k_matrix[0], -n.k_matrix[0], 1e-6 * n.k_matrix[0]);
+  EXPECT_NEAR(c.k_matrix[2], 5119.0 - n.k_matrix[2], 1e-6);
+  const Errors e = Measure(c, flipped);
+  EXPECT_LT(e.projection_max, 0.01);
+  EXPECT_LT(e.projection_max, 1.02 * c.fit_max_px + 1e-6);
+  EXPECT_LT(e.undistortion_max, 1.02 * c.undistortion_max_px + 1e-6);
+  const Errors same = Measure(n, normal);
+  EXPECT_NEAR(e.projection_max, same.projection_max, 0.05 * same.projection_max + 1e-6);
+  std::printf("flipped Brown-Conrady: fx %.3f px, projection max %.3g px (normal %.3g px)\n", c.k_matrix[0],
+              e.projection_max, same.projection_max);
+}
+
 }  // namespace
 }  // namespace starcal::exports

@@ -3,5 +3,5 @@ starcal_test(test_pipeline_images
   SOURCES images_end_to_end_test.cc
   DEPS starcal_pipeline starcal_sim starcal_calibrate)
 starcal_test(test_pipeline_run
-  SOURCES run_test.cc
+  SOURCES run_test.cc parity_test.cc
   DEPS starcal_pipeline starcal_sim)

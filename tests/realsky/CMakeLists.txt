@@ -8,7 +8,7 @@ starcal_test(test_realsky_holdout
   DEPS starcal_pipeline starcal_calibrate starcal_camera)
 starcal_test(test_realsky_tetra3
   SOURCES tetra3_test.cc
-  DEPS starcal_pipeline starcal_calibrate starcal_catalog starcal_series)
+  DEPS starcal_pipeline starcal_calibrate starcal_catalog starcal_series starcal_image)
 starcal_test(test_realsky_refraction_estimate
   SOURCES refraction_estimate_test.cc
   DEPS starcal_pipeline starcal_calibrate starcal_camera PkgConfig::ERFA)

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <memory>
 #include <set>
 
 #include "starcal/calibrate/joint_calibration.h"
@@ -11,7 +13,9 @@
 #include "starcal/camera/mapping_error.h"
 #include "starcal/core/units.h"
 #include "starcal/pipeline/holdout.h"
+#include "starcal/image/image_io.h"
 #include "starcal/pipeline/identify_frames.h"
+#include "starcal/pipeline/run.h"
 #include "starcal/series/manifest.h"
 
 namespace starcal::pipeline {
@@ -223,6 +227,83 @@ TEST(Tetra3RealFrames, JpegCopiesRunEndToEnd) {
   EXPECT_EQ(ok, 8);
   EXPECT_NEAR(r.full.camera.focal_length_mm, 35.0, 0.7);
   EXPECT_LT(r.holdout.heldout_rms_px, 0.6);
+}
+
+// Issue 16, mirrored optics: the 8 frames mirrored in memory (x' = W-1-x), run with parity
+// auto, are identified 8/8 with parity flipped and calibrate to the same camera mirrored:
+// x0' = W-1-x0, y0 and f equal, the distortion field and the attitudes the same (flipped
+// parity reverses the sensor x axis before the model, camera/sensor_geometry.h).
+image::Image Mirrored(const image::Image& in) {
+  image::Image out(in.width_px(), in.height_px(), in.format());
+  for (int y = 0; y < in.height_px(); ++y)
+    for (int x = 0; x < in.width_px(); ++x) out.set(in.width_px() - 1 - x, y, in.at(x, y));
+  return out;
+}
+
+TEST(Tetra3RealFrames, MirroredCopiesIdentifyFlippedAndCalibrateToTheSameCameraMirrored) {
+  if (!std::filesystem::exists(kFrameDir + "/2019-07-29T204726_Alt40_Azi45_Try1.tiff"))
+    GTEST_SKIP() << "shared tetra3 frames not found in " << kFrameDir;
+  const auto t0 = std::chrono::steady_clock::now();
+  const series::Manifest normal = Tetra3Manifest(kFrameDir, ".tiff");
+  series::Manifest mirrored = normal;
+  mirrored.camera.parity = Parity::kAuto;
+  for (auto& f : mirrored.frames) {
+    f.image = std::make_shared<const image::Image>(Mirrored(image::ReadImage(f.image_path)));
+    f.image_path.clear();
+  }
+  const catalog::Catalog cat = catalog::Catalog::Load(CatalogOptionsFor(normal));
+  RunOptions options;
+  options.identify.num_threads = 2;
+  options.calibration.distortion_degree = 3;
+  const RunResult a = Run(options, normal, cat);
+  const RunResult b = Run(options, mirrored, cat);
+  for (const auto& r : b.reports) {
+    EXPECT_EQ(r.status, "ok") << r.frame_id << ": " << r.reason;
+    EXPECT_EQ(r.parity, Parity::kFlipped) << r.frame_id;
+  }
+  ASSERT_EQ(a.frames.size(), 8u);
+  ASSERT_EQ(b.frames.size(), 8u);
+  EXPECT_EQ(b.parity.parity, Parity::kFlipped);
+  EXPECT_EQ(b.parity.frames_flipped, 8);
+  const camera::CameraModel& ca = a.calibration.camera;
+  const camera::CameraModel& cb = b.calibration.camera;
+  EXPECT_EQ(cb.sensor.parity, Parity::kFlipped);
+  const double pitch_mm = 6.9e-3;
+  // 1-sigma of x0, y0 (px) and f (um) of each, and their combination.
+  auto sigma = [](const calibrate::CalibrationResult& r, int k) { return std::sqrt(r.covariance(k, k)); };
+  auto both = [&](int k) { return std::hypot(sigma(a.calibration, k), sigma(b.calibration, k)); };
+  const Eigen::Vector2d pa = ca.principal_point_px(), pb = cb.principal_point_px();
+  const double dx0_px = pb.x() - (1023.0 - pa.x()), dy0_px = pb.y() - pa.y();
+  const double df_um = (cb.focal_length_mm - ca.focal_length_mm) * 1e3;
+  // The distortion field: the mirrored camera read as a normal one must be the original camera.
+  camera::CameraModel unmirrored = cb;
+  unmirrored.sensor.parity = Parity::kNormal;
+  const camera::MappingErrorResult me = camera::MappingError(ca, unmirrored);
+  double worst_coefficient_sigmas = 0.0;
+  const Eigen::VectorXd dc = cb.FullPolynomialCoeffsUm() - ca.FullPolynomialCoeffsUm();
+  for (int k = 0; k < dc.size(); ++k) {
+    const double s = std::hypot(a.calibration.distortion_sigma_um[k], b.calibration.distortion_sigma_um[k]);
+    if (s > 0) worst_coefficient_sigmas = std::max(worst_coefficient_sigmas, std::abs(dc[k]) / s);
+  }
+  double worst_attitude_arcsec = 0.0;
+  for (size_t i = 0; i < 8; ++i)
+    worst_attitude_arcsec = std::max(worst_attitude_arcsec, a.calibration.frames[i].cam_from_icrs.angularDistance(
+                                                                b.calibration.frames[i].cam_from_icrs) * kRadToArcsec);
+  std::printf("mirrored: %s; x0' = %.3f px (W-1-x0 = %.3f, diff %+.4f px, sigma %.3f), y0' = %.3f px (diff %+.4f, "
+              "sigma %.3f), f' = %.5f mm (diff %+.4f um, sigma %.3f um); distortion field vs original mirrored RMS "
+              "%.4f px, max %.4f px; worst coefficient difference %.3f sigma; attitudes within %.3f\"; RMS %.4f vs %.4f "
+              "px (%.1f s)\n",
+              b.parity.Describe().c_str(), pb.x(), 1023.0 - pa.x(), dx0_px, both(0) * 1e3 / 6.9, pb.y(), dy0_px,
+              both(1) * 1e3 / 6.9, cb.focal_length_mm, df_um, both(2) * 1e3, me.rms_um * 1e-3 / pitch_mm,
+              me.max_um * 1e-3 / pitch_mm, worst_coefficient_sigmas, worst_attitude_arcsec,
+              b.calibration.fit.residual_rms_um * 1e-3 / pitch_mm, a.calibration.fit.residual_rms_um * 1e-3 / pitch_mm,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  EXPECT_LT(std::abs(dx0_px), both(0) * 1e3 / 6.9);
+  EXPECT_LT(std::abs(dy0_px), both(1) * 1e3 / 6.9);
+  EXPECT_LT(std::abs(df_um), both(2) * 1e3);
+  EXPECT_LT(worst_coefficient_sigmas, 1.0);
+  EXPECT_LT(me.max_um * 1e-3 / pitch_mm, 0.05);
+  EXPECT_LT(worst_attitude_arcsec, 1.0);  // 40"/px: the same proper rotations
 }
 
 }  // namespace

@@ -201,6 +201,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   const camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
   std::printf("%s calibration of %d frames (%d stars used, %d rejected) in %.2f s\n", result.method.c_str(),
               static_cast<int>(frames.size()), result.fit.observations, result.fit.rejected, result.fit.seconds);
+  if (m.camera.parity != series::Parity::kNormal) std::printf("  %s\n", run.parity.Describe().c_str());
   // 1-sigma (um) of the top-level camera's x0, y0, f (the pooled camera of several series).
   const auto sigma_um = [&](int k) {
     return k < result.covariance.rows() ? std::sqrt(std::max(0.0, result.covariance(k, k))) * 1e3 : 0.0;

@@ -37,7 +37,7 @@ std::string DesignGridCsv(const camera::CameraModel& lens) {
 Command AddSimulate(CLI::App& app) {
   auto* sub = app.add_subcommand("simulate", "Simulate a calibration series: manifest, detections CSVs, truth.json, design_distortion.csv");
   struct Args {
-    std::string preset = "ogvt", mode = "rotation", out, catalog, catalog_format = "auto";
+    std::string preset = "ogvt", mode = "rotation", out, catalog, catalog_format = "auto", parity = "normal";
     std::string distortion = "brown_conrady", start = "2016-07-02T21:00:00.000Z";
     int frames = 72, series = 1, stars = 300;
     double sigma_um = 0.3, missed = 0, false_fraction = 0, interval_s = -1, step_deg = 10;
@@ -98,6 +98,8 @@ Command AddSimulate(CLI::App& app) {
   sub->add_option("--pitch-um", a->pitch, "Custom pixel pitch (um)");
   sub->add_option("--focal-mm", a->focal, "Custom true focal length (mm)");
   sub->add_option("--seed", a->seed, "Random seed")->capture_default_str();
+  sub->add_option("--parity", a->parity, "Readout parity of the camera: normal, or flipped (a mirrored sensor x axis)")
+      ->check(CLI::IsMember({"normal", "flipped"}))->capture_default_str();
   sub->add_option("--lateral-colour", a->lateral_colour,
                   "Lateral colour: CLASS=UM,... radial shift (um) at the half diagonal per spectral class, e.g. M=0.2");
   // Hostile skies (sim/hostile_sky.h): any of these turns them on.
@@ -135,6 +137,7 @@ Command AddSimulate(CLI::App& app) {
   sub->add_option("--hot-pixel-e-per-s", im.hot_pixel_e_per_s, "Extra dark current of hot pixels (e/s)")->capture_default_str();
   Runner run = [a, hostile]() {
     sim::SimulationOptions o = a->preset == "tetra3" ? sim::SimulationOptions::Tetra3() : sim::SimulationOptions();
+    o.parity = a->parity == "flipped" ? Parity::kFlipped : Parity::kNormal;
     if (a->width > 0) o.width_px = static_cast<int>(a->width);
     if (a->height_px > 0) o.height_px = static_cast<int>(a->height_px);
     if (a->pitch > 0) o.pixel_pitch_um = a->pitch;

@@ -27,6 +27,8 @@ struct FrameReport {
   // Lost-in-space frames: the chance that the pattern match arose by accident (LisResult); NaN
   // for frames identified from a pointing hint, or taken from a resume cache.
   double false_match_probability = NAN;
+  // Readout parity the frame was identified with (the camera's, or what lost-in-space found).
+  Parity parity = Parity::kNormal;
   std::string status = "ok";                    // ok | rejected | unidentified | unreadable
   std::string reason;
 };

@@ -64,8 +64,9 @@ class Calibration {
   // A calibration of one camera with no temperature law, colour term or ground models.
   explicit Calibration(const camera::CameraModel& camera, const std::string& source = "camera");
 
-  // Unit direction (camera frame: +Z boresight, +X columns, +Y rows) of a measured pixel
-  // position (px, 0-based, SPEC section 3). Throws DomainError outside the domain,
+  // Unit direction (camera frame: +Z boresight, +X columns, +Y rows; +X along decreasing
+  // columns for a flipped readout parity, sensor_geometry.h) of a measured pixel position (px,
+  // 0-based, SPEC section 3). Throws DomainError outside the domain,
   // InputError(source, ...) for conditions the calibration has no model for, OptionsError for
   // a non-finite temperature.
   Eigen::Vector3d DirectionFromPixel(const Eigen::Vector2d& pixel_px, const Conditions& conditions = {}) const;

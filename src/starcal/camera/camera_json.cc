@@ -138,6 +138,11 @@ json ToJson(const CameraModel& model) {
   out["principal_point_px"] = Pair(pp_px.x(), pp_px.y());
   out["principal_point_offset_mm"] = Pair(model.principal_point_mm.x(),
                                           model.principal_point_mm.y());
+  // Written only for a mirrored readout, so files of normal cameras stay as they were.
+  if (model.sensor.parity == Parity::kFlipped) {
+    out["parity"] = ParityName(model.sensor.parity);
+    out["parity_convention"] = kFlippedParityConvention;
+  }
   switch (model.distortion_kind) {
     case DistortionKind::kNone:
       out["distortion"] = {{"type", DistortionKindName(model.distortion_kind)}};
@@ -174,6 +179,11 @@ CameraModel CameraModelFromJson(const json& in, const std::string& source) {
   model.sensor.width_px = size[0].get<int>();
   model.sensor.height_px = size[1].get<int>();
   model.sensor.pixel_pitch_um = reader.Number(in, "pixel_pitch_um", "");
+  if (in.contains("parity")) {
+    const std::string parity = reader.String(in, "parity", "");
+    if (parity == "flipped") model.sensor.parity = Parity::kFlipped;
+    else if (parity != "normal") reader.Fail("parity", "is \"" + parity + "\", expected normal or flipped");
+  }
   model.focal_length_mm = reader.Number(in, "focal_length_mm", "");
   model.principal_point_mm = reader.NumberPair(in, "principal_point_offset_mm", "");
   std::string error;

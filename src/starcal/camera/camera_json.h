@@ -7,6 +7,8 @@
 //   principal_point_px         [x0, y0] (0-based pixel coordinates)
 //   principal_point_offset_mm  [u0, v0] from the sensor centre (authoritative on reading;
 //                              principal_point_px, when present, must agree to 1e-6 px)
+//   parity                     "flipped" for a mirrored readout (written only then, with
+//                              parity_convention); absent or "normal": the normal readout
 //   distortion                 {"type": "none" | "polynomial" | "brown_conrady", ...}
 // Polynomial distortion: "gauge" (text), "gauge_components_um", "degree", "normalisation"
 // {"radius_mm", "centre", "centre_px"}, "form" (text) and "terms": a list of
@@ -23,6 +25,11 @@ namespace starcal::camera {
 
 constexpr const char* kCameraModelName = "smetanin2017-generalized-distortion";
 constexpr int kCameraModelVersion = 1;
+// The text written as parity_convention next to "parity": "flipped".
+constexpr const char* kFlippedParityConvention =
+    "the sensor x axis is reversed before the model: u = -(x - (W-1)/2) * pitch, v = (y - (H-1)/2) * pitch "
+    "(x, y pixel column and row); distortion, principal point offset and focal length act on (u, v); the camera "
+    "frame (+X along +u, +Y along +v, +Z boresight) is right-handed and the attitude a proper rotation";
 
 // JSON object with the keys above. Doubles are written so that reading gives them back exactly.
 nlohmann::json ToJson(const CameraModel& model);

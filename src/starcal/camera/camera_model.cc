@@ -98,7 +98,7 @@ bool CameraModel::IsValid(std::string* error) const {
 }
 
 Eigen::Vector2d CameraModel::principal_point_px() const {
-  return sensor.CentrePx() + principal_point_mm / sensor.pixel_pitch_mm();
+  return sensor.PixelFromSensorMm(principal_point_mm);
 }
 
 Eigen::VectorXd CameraModel::FullPolynomialCoeffsUm() const {

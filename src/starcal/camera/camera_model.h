@@ -1,11 +1,13 @@
 #pragma once
 // The runtime camera model of SPEC eq. 1 (Smetanin et al. 2017):
 //     u - u0 + Du(u, v) = f X/Z,    v - v0 + Dv(u, v) = f Y/Z
-// (u, v): MEASURED sensor position in mm from the sensor centre (sensor_geometry.h);
+// (u, v): MEASURED sensor position in mm from the sensor centre (sensor_geometry.h; for a
+// flipped readout parity u runs along decreasing column, the one place parity enters);
 // (u0, v0): principal point offset from the sensor centre (mm); f: focal length (mm);
-// (X, Y, Z): direction in the camera frame (+Z boresight, +X increasing column, +Y increasing
-// row). D is the generalized distortion, a function of the measured position: the corrected
-// position is measured + D, and corrected - principal point is the tangent-plane point f X/Z.
+// (X, Y, Z): direction in the camera frame (+Z boresight, +X along +u, i.e. increasing column
+// for normal parity, decreasing column for flipped; +Y increasing row). D is the generalized
+// distortion, a function of the measured position: the corrected position is measured + D, and
+// corrected - principal point is the tangent-plane point f X/Z.
 #include <Eigen/Core>
 #include <array>
 #include <optional>
@@ -55,7 +57,7 @@ struct CameraModel {
   // Checks sensor, f > 0, finite values, degree and coefficient counts; else fills *error.
   bool IsValid(std::string* error) const;
 
-  // Principal point in pixel coordinates (x0, y0).
+  // Principal point in pixel coordinates (x0, y0) = sensor.PixelFromSensorMm(u0, v0).
   Eigen::Vector2d principal_point_px() const;
   // Full polynomial coefficient vector [du..., dv...] (um); empty unless kPolynomial.
   Eigen::VectorXd FullPolynomialCoeffsUm() const;

@@ -25,6 +25,8 @@ MappingErrorResult MappingError(const CameraModel& reference, const CameraModel&
       reference.sensor.height_px != other.sensor.height_px) {
     throw OptionsError("mapping error: the two models have different sensor sizes");
   }
+  if (reference.sensor.parity != other.sensor.parity)
+    throw OptionsError("mapping error: the two models have different readout parities (no rotation maps one onto the other)");
   const std::vector<Eigen::Vector2d> grid =
       PixelGridPx(reference.sensor, options.grid_cols, options.grid_rows);
   std::vector<Eigen::Vector3d> reference_dirs, other_dirs;

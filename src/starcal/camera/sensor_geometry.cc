@@ -11,11 +11,15 @@ Eigen::Vector2d SensorGeometry::CentrePx() const {
 }
 
 Eigen::Vector2d SensorGeometry::SensorMmFromPixel(const Eigen::Vector2d& px) const {
-  return (px - CentrePx()) * pixel_pitch_mm();
+  Eigen::Vector2d mm = (px - CentrePx()) * pixel_pitch_mm();
+  mm.x() *= ColumnSign();
+  return mm;
 }
 
 Eigen::Vector2d SensorGeometry::PixelFromSensorMm(const Eigen::Vector2d& sensor_mm) const {
-  return sensor_mm / pixel_pitch_mm() + CentrePx();
+  Eigen::Vector2d offset_px = sensor_mm / pixel_pitch_mm();
+  offset_px.x() *= ColumnSign();
+  return offset_px + CentrePx();
 }
 
 double SensorGeometry::NormalisationRadiusMm() const {
@@ -35,6 +39,8 @@ bool SensorGeometry::IsValid(std::string* error) const {
               std::to_string(height_px);
   } else if (!(pixel_pitch_um > 0.0) || !std::isfinite(pixel_pitch_um)) {
     problem = "pixel pitch must be a positive number of um, got " + std::to_string(pixel_pitch_um);
+  } else if (parity != Parity::kNormal && parity != Parity::kFlipped) {
+    problem = "sensor parity must be normal or flipped (auto is resolved by identification)";
   }
   if (problem.empty()) return true;
   if (error != nullptr) *error = problem;

@@ -79,7 +79,7 @@ std::string CHeader(const camera::CameraModel& model, const TemperatureTable* ta
       const auto& m = table->models[k];
       if (!m.IsValid(&problem)) throw OptionsError("C header export: table row " + std::to_string(k) + ": " + problem);
       if (m.sensor.width_px != model.sensor.width_px || m.sensor.height_px != model.sensor.height_px ||
-          m.sensor.pixel_pitch_um != model.sensor.pixel_pitch_um)
+          m.sensor.pixel_pitch_um != model.sensor.pixel_pitch_um || m.sensor.parity != model.sensor.parity)
         throw OptionsError("C header export: table rows must share the calibration's sensor");
       if (k > 0 && !(table->temperatures_c[k] > table->temperatures_c[k - 1]))
         throw OptionsError("C header export: table temperatures must increase");
@@ -102,14 +102,18 @@ std::string CHeader(const camera::CameraModel& model, const TemperatureTable* ta
   h += "/* Camera model for on-board software, written by starcal " STARCAL_VERSION ".\n";
   if (!options.source_note.empty()) h += " * Source: " + options.source_note + "\n";
   h += " * Pixels (x, y) = (column, row), 0-based, integers at pixel centres. Camera frame: +Z\n"
-       " * boresight, +X increasing column, +Y increasing row. Model (Smetanin et al. 2017):\n"
-       " *   (u, v) = ((x, y) - centre) * pitch [mm],  (s, t) = (u, v) / R,\n"
+       " * boresight, +X along +u, +Y increasing row. Model (Smetanin et al. 2017):\n"
+       " *   (u, v) = (c (x - cx), y - cy) * pitch [mm],  (s, t) = (u, v) / R,\n"
+       " *   c = column_sign: +1 normal readout (+u increasing column), -1 mirrored (parity flipped),\n"
        " *   Du = sum du_um[k] s^i[k] t^j[k] * 1e-3 [mm] (Dv likewise),\n"
        " *   dir = normalise(u + Du - u0, v + Dv - v0, f).\n"
        " * C99; include <math.h>. */\n";
   h += "#ifndef " + upper + "_H_\n#define " + upper + "_H_\n\n#include <math.h>\n\n";
   h += fmt::format("#define {}_WIDTH_PX {}\n#define {}_HEIGHT_PX {}\n", upper, sensor.width_px, upper, sensor.height_px);
   h += fmt::format("#define {}_NUM_TERMS {}\n#define {}_MAX_POWER {}\n\n", upper, terms.size(), upper, max_power);
+  h += fmt::format("/* Readout parity: 1 when the sensor x axis is reversed before the model. */\n"
+                   "#define {}_PARITY_FLIPPED {}\n", upper, sensor.parity == Parity::kFlipped ? 1 : 0);
+  h += "static const double " + p + "_column_sign = " + Number(sensor.ColumnSign()) + ";\n";
   h += "/* Pixel pitch (mm), sensor centre ((W-1)/2, (H-1)/2) (px), normalisation radius R (mm). */\n";
   h += "static const double " + p + "_pixel_pitch_mm = " + Number(sensor.pixel_pitch_mm()) + ";\n";
   h += "static const double " + p + "_centre_px[2] = " + List({centre.x(), centre.y()}) + ";\n";
@@ -134,7 +138,7 @@ std::string CHeader(const camera::CameraModel& model, const TemperatureTable* ta
   h += "static inline void " + p + "_direction_from_pixel_with(\n"
        "    double focal_length_mm, double u0_mm, double v0_mm, const double* du_um,\n"
        "    const double* dv_um, double x_px, double y_px, double dir_cam[3]) {\n";
-  h += "  const double u_mm = (x_px - " + p + "_centre_px[0]) * " + p + "_pixel_pitch_mm;\n";
+  h += "  const double u_mm = " + p + "_column_sign * (x_px - " + p + "_centre_px[0]) * " + p + "_pixel_pitch_mm;\n";
   h += "  const double v_mm = (y_px - " + p + "_centre_px[1]) * " + p + "_pixel_pitch_mm;\n";
   h += "  const double s = u_mm / " + p + "_norm_radius_mm, t = v_mm / " + p + "_norm_radius_mm;\n";
   h += "  double s_pow[" + upper + "_MAX_POWER + 1], t_pow[" + upper + "_MAX_POWER + 1];\n";

@@ -2,7 +2,8 @@
 // A compact C99 header for on-board software: the sensor, the pinhole intrinsics, the
 // distortion as polynomial coefficients with their term powers, and a static inline function
 // that corrects a measured pixel and returns the camera-frame unit vector (camera_model.h):
-//     (u, v) = (pixel - centre) * pitch,  (s, t) = (u, v) / R,
+//     (u, v) = (c (x - cx), y - cy) * pitch,  (s, t) = (u, v) / R,  c = column_sign
+//     (+1 normal readout, -1 flipped parity; also as the macro <PREFIX>_PARITY_FLIPPED),
 //     D = sum c_k s^i_k t^j_k,  tangent = (u, v) + D - (u0, v0),  dir = n(tangent, f).
 // With a temperature table, a second function interpolates f, (u0, v0) and every coefficient
 // linearly in temperature between the table's rows (clamped at its ends).

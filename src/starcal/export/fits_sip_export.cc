@@ -73,9 +73,14 @@ SipWcs ComputeSipWcs(const camera::CameraModel& model, const Eigen::Quaterniond&
   const auto ref_px = model.PixelFromDirection(Eigen::Vector3d::UnitZ());
   if (!ref_px) throw SolveError("FITS-SIP export: no pixel sees the camera's +Z axis");
   const double pitch_mm = model.sensor.pixel_pitch_mm();
+  // M = diag(c, 1) takes pixel axes to sensor axes (c the column sign of the readout parity,
+  // sensor_geometry.h): the tangent point in px is M (u' + delta + M D_px), so the linear part
+  // is I + M J M and CD carries M (det CD < 0 relative to the normal readout when flipped).
+  const double c = model.sensor.ColumnSign();
+  const Eigen::Matrix2d mirror = Eigen::Vector2d(c, 1.0).asDiagonal();
   Eigen::Matrix2d jacobian;
   model.DistortionMm(model.sensor.SensorMmFromPixel(*ref_px), &jacobian);
-  const Eigen::Matrix2d scale = Eigen::Matrix2d::Identity() + jacobian;
+  const Eigen::Matrix2d scale = Eigen::Matrix2d::Identity() + mirror * jacobian * mirror;
   const Eigen::Matrix2d scale_inv = scale.inverse();
 
   SipWcs wcs;
@@ -85,20 +90,20 @@ SipWcs ComputeSipWcs(const camera::CameraModel& model, const Eigen::Quaterniond&
   double ra = 0, dec = 0;
   RaDecFromVector(boresight, &ra, &dec);
   wcs.crval_deg = Eigen::Vector2d(ra, dec) * kDegPerRad;
-  wcs.cd_deg = kDegPerRad * (pitch_mm / model.focal_length_mm) * rotation * scale;
+  wcs.cd_deg = kDegPerRad * (pitch_mm / model.focal_length_mm) * rotation * mirror * scale;
 
   // Distortion in px as polynomials of the offset (u', v') from the reference pixel.
   Polynomial2 du_mm, dv_mm;
   DistortionPolynomialsMm(model, &du_mm, &dv_mm);
   const double radius_mm = model.sensor.NormalisationRadiusMm();
-  const Eigen::Vector2d ref_offset_s = (*ref_px - model.sensor.CentrePx()) * pitch_mm / radius_mm;
+  const Eigen::Vector2d ref_offset_s = model.sensor.SensorMmFromPixel(*ref_px) / radius_mm;
   const double step = pitch_mm / radius_mm;
-  const Polynomial2 du_px = du_mm.Affine(step, ref_offset_s.x(), step, ref_offset_s.y()) * (1.0 / pitch_mm);
-  const Polynomial2 dv_px = dv_mm.Affine(step, ref_offset_s.x(), step, ref_offset_s.y()) * (1.0 / pitch_mm);
-  // Tangent-plane point in px: u' + (p* - principal point) + D_px(u').
+  const Polynomial2 du_px = du_mm.Affine(c * step, ref_offset_s.x(), step, ref_offset_s.y()) * (1.0 / pitch_mm);
+  const Polynomial2 dv_px = dv_mm.Affine(c * step, ref_offset_s.x(), step, ref_offset_s.y()) * (1.0 / pitch_mm);
+  // Tangent-plane point in px (pixel axes): u' + (p* - principal point) + M D_px(u').
   const Eigen::Vector2d delta = *ref_px - model.principal_point_px();
   const Polynomial2 u = Polynomial2::Variable(0), v = Polynomial2::Variable(1);
-  const Polynomial2 tu = u + Polynomial2::Constant(delta.x()) + du_px;
+  const Polynomial2 tu = u + Polynomial2::Constant(delta.x()) + du_px * c;
   const Polynomial2 tv = v + Polynomial2::Constant(delta.y()) + dv_px;
   const int order = std::max(2, std::max(du_mm.degree(), dv_mm.degree()));
   // The constant and linear terms are zero by construction (to the 1e-9 px of p*); dropped.

@@ -10,9 +10,10 @@
 // Derivation from the starcal model (camera_model.h): the pixel p* whose direction is the
 // boresight (+Z) is the reference pixel (CRPIX = p* + 1), its ICRS direction is CRVAL; the
 // standard coordinates (xi east, eta north) of a direction are a rotation of its camera
-// tangent-plane point (X/Z, Y/Z) = TangentPlaneMm(p) / f; CD = (180/pi)(pitch / f) M (I + J)
-// with M that rotation and J the Jacobian of D at p*, so that the SIP polynomials have no
-// constant or linear terms. Because D is a polynomial of the measured position (exactly, also
+// tangent-plane point (X/Z, Y/Z) = TangentPlaneMm(p) / f; CD = (180/pi)(pitch / f) M P (I + P J P)
+// with M that rotation, P = diag(c, 1) the readout parity (c = -1 flipped, +1 normal;
+// sensor_geometry.h) and J the Jacobian of D at p*, so that the SIP polynomials have no
+// constant or linear terms. A flipped parity is thus carried by the sign of det CD. Because D is a polynomial of the measured position (exactly, also
 // for Brown-Conrady), f and g are its exact re-expansion about p* (A_ORDER = the degree of D,
 // at least 2). AP/BP (the inverse, pixel-of-sky) are a least-squares fit over the sensor.
 #include <Eigen/Geometry>

@@ -165,7 +165,10 @@ OpenCvCamera FitOpenCvCamera(const camera::CameraModel& model, const OpenCvFitOp
   OpenCvCamera start;
   start.image_width_px = model.sensor.width_px;
   start.image_height_px = model.sensor.height_px;
-  start.fx_px = start.fy_px = model.focal_length_mm / model.sensor.pixel_pitch_mm();
+  // A flipped readout (sensor_geometry.h) is carried by a negative fx: x_px = fx x'' + cx with
+  // fx = -f / pitch maps +X to decreasing columns, as the starcal model does; fy stays positive.
+  start.fy_px = model.focal_length_mm / model.sensor.pixel_pitch_mm();
+  start.fx_px = model.sensor.ColumnSign() * start.fy_px;
   const Eigen::Vector2d pp_px = model.principal_point_px();
   start.cx_px = pp_px.x();
   start.cy_px = pp_px.y();
@@ -209,6 +212,8 @@ std::string OpenCvYaml(const OpenCvCamera& c, const std::string& source_note) {
                    c.fit_error.projection_rms_px, c.fit_error.projection_max_px);
   y += fmt::format("# undistortion (ray angle in px) RMS {:.6f} px, max {:.6f} px.\n",
                    c.fit_error.undistortion_rms_px, c.fit_error.undistortion_max_px);
+  if (c.fx_px < 0)
+    y += "# Mirrored readout (parity flipped): fx < 0 maps camera +X to decreasing columns.\n";
   y += fmt::format("image_width: {}\nimage_height: {}\n", c.image_width_px, c.image_height_px);
   y += "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n";
   y += "   data: [ " + number(c.fx_px) + ", 0., " + number(c.cx_px) + ", 0., " + number(c.fy_px) +

@@ -10,7 +10,9 @@
 // starcal maps the other way (measured -> corrected, camera_model.h). The fit takes measured
 // pixels p on a grid over the sensor, their starcal directions (x', y') = TangentPlaneMm(p) / f,
 // and finds fx, fy, cx, cy and the coefficients minimising sum |OpenCV(x', y') - p|^2 (px),
-// with Ceres. Pixel coordinates are the same in both (0-based, integer at pixel centres).
+// with Ceres. Pixel coordinates are the same in both (0-based, integer at pixel centres). A
+// flipped readout parity (sensor_geometry.h) is carried as fx < 0 (a camera matrix with a
+// negative determinant; cv::projectPoints and cv::undistortPoints take it as it is).
 #include <array>
 #include <optional>
 #include <string>

@@ -274,10 +274,13 @@ IdentifiedFrame GuidedMatch(const std::vector<detect::Detection>& detections,
   }
   Eigen::Quaterniond q = cam_from_icrs_hint;
   double f = camera.focal_length_mm * best_scale;
-  // Start: apply the coarse roll and translation as a rotation, then refine on the pairs.
+  // Start: apply the coarse roll and translation as a rotation, then refine on the pairs. The
+  // vote ran in pixel axes; a flipped readout mirrors x (sensor_geometry.h), which reverses the
+  // sense of the pixel-plane roll: (t_u, t_v) = (c t_x, t_y) pitch and roll c * rho.
   {
-    const Eigen::Vector2d t_mm = best_t * pitch_mm;
-    const Eigen::Vector3d theta(-t_mm.y() / f, t_mm.x() / f, best_roll);
+    const double column_sign = camera.sensor.ColumnSign();
+    const Eigen::Vector2d t_mm = Eigen::Vector2d(column_sign * best_t.x(), best_t.y()) * pitch_mm;
+    const Eigen::Vector3d theta(-t_mm.y() / f, t_mm.x() / f, column_sign * best_roll);
     q = (QuaternionFromRotationVector(theta) * q).normalized();
   }
   camera.focal_length_mm = f;

@@ -34,6 +34,8 @@ bool IdentifyOptions::IsValid(std::string* error) const {
 
 camera::CameraModel NominalCamera(const series::Manifest& m) {
   camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
+  // auto: lost-in-space finds each frame's parity; normal until then.
+  if (m.camera.parity == series::Parity::kFlipped) sensor.parity = Parity::kFlipped;
   return camera::CameraModel::Pinhole(sensor, m.camera.focal_length_mm, Eigen::Vector2d::Zero());
 }
 
@@ -125,18 +127,14 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     lc.height_px = m.camera.height_px;
     lc.pixel_pitch_um = m.camera.pixel_pitch_um;
     lc.focal_length_mm = m.camera.focal_length_mm;
-    lc.parity = m.camera.parity;
+    lc.parity = opt.camera ? opt.camera->sensor.parity : m.camera.parity;  // a given camera's parity holds
     const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, *database);
     if (!lis.identified()) {
       r.status = "unidentified";
       r.reason = "lost-in-space: " + lis.reason;
       return r;
     }
-    if (lis.parity == identify::Parity::kFlipped) {
-      r.status = "unidentified";
-      r.reason = "lost-in-space found a mirrored image; flipped parity is not yet supported by calibration";
-      return r;
-    }
+    cam.sensor.parity = lis.parity;
     hint = lis.cam_from_icrs;
     r.false_match_probability = lis.false_match_probability;
     cam.focal_length_mm = lis.focal_length_mm;
@@ -171,6 +169,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     o.spectral_class = s.spectral_class;
   }
   r.identification_rms_um = r.identification.residual_rms_px * m.camera.pixel_pitch_um;
+  r.parity = cam.sensor.parity;
   return r;
 }
 
@@ -183,6 +182,9 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
   std::string why;
   if (!opt.IsValid(&why)) throw OptionsError("identify: " + why);
   const camera::CameraModel cam = opt.camera ? *opt.camera : NominalCamera(m);
+  if (opt.camera && m.camera.parity != series::Parity::kAuto && m.camera.parity != cam.sensor.parity)
+    throw InputError(m.path, fmt::format("camera.parity is {}, the given camera's (calibration's) {}",
+                                         ParityName(m.camera.parity), ParityName(cam.sensor.parity)));
   const int n = static_cast<int>(m.frames.size());
   // A pattern database only when some frame has no pointing hint.
   std::unique_ptr<identify::PatternDatabase> database;

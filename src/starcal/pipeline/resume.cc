@@ -148,7 +148,7 @@ json FrameReportToJson(const calibrate::FrameReport& r) {
   return {{"frame_id", r.frame_id}, {"series", r.series}, {"time_utc", r.time_utc},
           {"exposure_ms", r.exposure_ms}, {"temperatures_c", r.temperatures_c},
           {"stars_detected", r.stars_detected}, {"identification_rms_um", Number(r.identification_rms_um)},
-          {"status", r.status}, {"reason", r.reason},
+          {"status", r.status}, {"reason", r.reason}, {"parity", ParityName(r.parity)},
           {"identification",
            {{"ok", id.ok}, {"reason", id.reason},
             {"cam_from_icrs", {id.cam_from_icrs.w(), id.cam_from_icrs.x(), id.cam_from_icrs.y(), id.cam_from_icrs.z()}},
@@ -168,6 +168,7 @@ calibrate::FrameReport FrameReportFromJson(const json& j, const std::string& sou
     r.identification_rms_um = NumberOr(j.at("identification_rms_um"), NAN);
     r.status = j.at("status").get<std::string>();
     r.reason = j.at("reason").get<std::string>();
+    r.parity = j.value("parity", std::string("normal")) == "flipped" ? Parity::kFlipped : Parity::kNormal;
     const json& id = j.at("identification");
     auto& out = r.identification;
     out.ok = id.at("ok").get<bool>();

@@ -123,7 +123,9 @@ Calibrator MakeCalibrator(const CalibrationOptions& o, const series::Manifest& m
   if (o.refraction == RefractionMode::kEstimate && m.site)
     throw OptionsError("the refraction estimate is for ground frames without a site; " + m.path +
                        " gives a site, whose refraction the apparent places apply already");
-  const camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
+  // Run() passes the manifest with its parity resolved (parity.h); auto here calibrates as normal.
+  const camera::SensorGeometry sensor =
+      SensorOf(m, m.camera.parity == Parity::kFlipped ? Parity::kFlipped : Parity::kNormal);
   if (o.method == CalibrationMethod::kJoint) {
     calibrate::JointOptions j;
     j.distortion_degree = o.distortion_degree;
@@ -188,15 +190,18 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError(why);
   RunResult out;
-  const std::vector<calibrate::FrameReport> identified =
+  std::vector<calibrate::FrameReport> identified =
       hooks.resume ? IdentifyFramesResumable(manifest, catalog, options.identify, *hooks.resume, hooks.resume_batch,
                                              nullptr, hooks.identify_progress)
                    : IdentifyFrames(manifest, catalog, options.identify, hooks.identify_progress);
+  out.parity = ResolveParity(manifest, &identified);
+  series::Manifest resolved = manifest;
+  resolved.camera.parity = out.parity.parity;
   if (hooks.on_identified) hooks.on_identified(identified);
   out.frames = CalibrationFrames(identified, &out.frame_of_report);
   out.focal_start_mm = MeanIdentifiedFocalLengthMm(identified, manifest.camera.focal_length_mm);
   auto selection = std::make_shared<std::optional<calibrate::ModelSelection>>();
-  const Calibrator calibrator = MakeCalibrator(options.calibration, manifest, out.focal_start_mm, selection);
+  const Calibrator calibrator = MakeCalibrator(options.calibration, resolved, out.focal_start_mm, selection);
   const auto begin_step = [&](const std::string& step) {
     return hooks.begin_step ? hooks.begin_step(step) : std::shared_ptr<void>();
   };

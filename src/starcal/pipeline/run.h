@@ -20,6 +20,7 @@
 #include "starcal/catalog/catalog.h"
 #include "starcal/pipeline/holdout.h"
 #include "starcal/pipeline/identify_frames.h"
+#include "starcal/pipeline/parity.h"
 #include "starcal/pipeline/resume.h"
 #include "starcal/series/manifest.h"
 
@@ -105,6 +106,7 @@ struct RunResult {
   // The model choice of the all-frames calibration (CalibrationOptions::select_degree).
   std::optional<calibrate::ModelSelection> model_selection;
   int distortion_degree = 0;                        // the degree calibrated (chosen or given)
+  ParityResolution parity;                          // the readout parity calibrated with (parity.h)
   std::vector<std::string> warnings;                // what was skipped or held, one line each
 
   // calibration.json (SPEC section 5): the calibration with the analyses' temperature and

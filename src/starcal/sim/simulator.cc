@@ -54,6 +54,7 @@ bool SimulationOptions::IsValid(std::string* error) const {
   if (missed_fraction < 0 || missed_fraction >= 1) return fail("missed fraction must be in [0, 1)");
   if (false_fraction < 0 || false_fraction > 10) return fail("false fraction must be in [0, 10]");
   if (std::abs(dec_deg) > 90) return fail("dec must be in [-90, 90]");
+  if (parity != Parity::kNormal && parity != Parity::kFlipped) return fail("parity must be normal or flipped");
   if (hostile.enabled && !hostile.IsValid(error)) return false;
   if (images.enabled && !images.IsValid(error)) return false;
   if (images.enabled) {  // rendering holds the expected electrons (float) and the frame (uint16)
@@ -69,7 +70,7 @@ bool SimulationOptions::IsValid(std::string* error) const {
 }
 
 camera::CameraModel TrueCamera(const SimulationOptions& o) {
-  camera::SensorGeometry sensor{o.width_px, o.height_px, o.pixel_pitch_um};
+  camera::SensorGeometry sensor{o.width_px, o.height_px, o.pixel_pitch_um, o.parity};
   const Eigen::Vector2d pp = o.principal_point_offset_um * 1e-3;
   if (o.distortion == "brown_conrady")
     return camera::CameraModel::BrownConrady(sensor, o.focal_length_mm, pp, o.brown_conrady);
@@ -137,7 +138,7 @@ std::vector<SimulatedFrame> SimulateSeries(const SimulationOptions& o, const cat
   manifest.camera.height_px = o.height_px;
   manifest.camera.pixel_pitch_um = o.pixel_pitch_um;
   manifest.camera.focal_length_mm = o.focal_length_mm * (1.0 + o.nominal_focal_error);
-  manifest.camera.parity = series::Parity::kNormal;
+  manifest.camera.parity = o.parity;
   manifest.site = o.site;
   manifest.catalog.path = catalog_options.path;
   manifest.catalog.format = catalog_options.format;

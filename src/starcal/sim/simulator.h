@@ -31,6 +31,7 @@ struct SimulationOptions {
   double focal_length_mm = 125.0;          // true f at the reference temperature (mm)
   double nominal_focal_error = 0.0;        // manifest f = true f * (1 + this)
   Eigen::Vector2d principal_point_offset_um{18.0, -12.0};  // true (u0, v0) (um)
+  Parity parity = Parity::kNormal;         // readout parity of the camera (kFlipped: mirrored)
   std::string distortion = "brown_conrady";  // brown_conrady | polynomial | none
   // Brown-Conrady k1, k2, k3, p1, p2 (dimensionless; normalised by the half diagonal).
   std::array<double, 5> brown_conrady{-1.1e-3, 2.0e-4, 0.0, 1.5e-5, -1.0e-5};

@@ -249,8 +249,9 @@ class JointSolver {
         std::copy(dist_rows.begin(), dist_rows.begin() + num_dist_, row_x);
         std::copy(dist_rows.begin() + num_dist_, dist_rows.end(), row_y);
         const Eigen::Vector2d& px = frames_[stars_[k].frame].stars[stars_[k].star].measured_px;
+        // The correction is in pixel axes; u runs along -x for a flipped readout (ColumnSign).
         PixelPhaseCorrection::Basis(px.x(), kp, basis.data());
-        for (int h = 0; h < kp; ++h) row_x[num_dist_ + h] = basis[h] * sensor_.pixel_pitch_um;
+        for (int h = 0; h < kp; ++h) row_x[num_dist_ + h] = basis[h] * sensor_.pixel_pitch_um * sensor_.ColumnSign();
         PixelPhaseCorrection::Basis(px.y(), kp, basis.data());
         for (int h = 0; h < kp; ++h) row_y[num_dist_ + kp + h] = basis[h] * sensor_.pixel_pitch_um;
       }
