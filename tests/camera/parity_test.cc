@@ -5,6 +5,7 @@
 
 #include "starcal/camera/camera_json.h"
 #include "starcal/camera/mapping_error.h"
+#include "starcal/core/error.h"
 #include "test_cameras.h"
 
 namespace starcal::camera {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "starcal/core/error.h"
@@ -87,7 +88,7 @@ TEST(PipelineParity, SimulatedMirroredSeriesCalibratesToTheTruthFlippedOrAuto) {
   series::Manifest automatic = flipped;
   automatic.camera.parity = Parity::kAuto;
   for (auto& f : automatic.frames) f.pointing_hint.reset();
-  for (const series::Manifest* m : {&flipped, &automatic}) {
+  for (const series::Manifest* m : std::vector<const series::Manifest*>{&flipped, &automatic}) {
     SCOPED_TRACE(ParityName(m->camera.parity));
     const RunResult run = pipeline::Run(options, *m, cat);
     for (const auto& r : run.reports) {

@@ -1,5 +1,7 @@
 #include "starcal/pipeline/parity.h"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "starcal/core/error.h"
