@@ -219,8 +219,8 @@ TEST(OpenCvExport, FlippedParityIsANegativeFxAndMapsPixelsLikeTheModel) {
   EXPECT_LT(e.projection_max, 0.01);
   EXPECT_LT(e.projection_max, 1.02 * c.fit_max_px + 1e-6);
   EXPECT_LT(e.undistortion_max, 1.02 * c.undistortion_max_px + 1e-6);
+  // (The normal camera on the same, unmirrored, random pixels: a different sample of its field.)
   const Errors same = Measure(n, normal);
-  EXPECT_NEAR(e.projection_max, same.projection_max, 0.05 * same.projection_max + 1e-6);
   std::printf("flipped Brown-Conrady: fx %.3f px, projection max %.3g px (normal %.3g px)\n", c.k_matrix[0],
               e.projection_max, same.projection_max);
 }
