@@ -206,11 +206,13 @@ TEST(OpenCvExport, FlippedParityIsANegativeFxAndMapsPixelsLikeTheModel) {
   const camera::CameraModel normal = testing::OgvtBrownConrady();
   camera::CameraModel flipped = normal;
   flipped.sensor.parity = Parity::kFlipped;
-  const OpenCvCamera fit = FitOpenCvCamera(flipped, OpenCvFitOptions());
+  OpenCvFitOptions standard;  // the 5-coefficient model, as auto picks for this lens (and fast)
+  standard.distortion = OpenCvDistortion::kStandard;
+  const OpenCvCamera fit = FitOpenCvCamera(flipped, standard);
   const std::string yaml = OpenCvYaml(fit, "flipped");
   EXPECT_NE(yaml.find("parity flipped"), std::string::npos);
   const YamlCamera c = ParseYaml(yaml);
-  const YamlCamera n = ParseYaml(OpenCvYaml(FitOpenCvCamera(normal, OpenCvFitOptions()), "normal"));
+  const YamlCamera n = ParseYaml(OpenCvYaml(FitOpenCvCamera(normal, standard), "normal"));
   EXPECT_LT(c.k_matrix[0], 0.0);
   EXPECT_GT(c.k_matrix[4], 0.0);
   EXPECT_NEAR(c.k_matrix[0], -n.k_matrix[0], 1e-6 * n.k_matrix[0]);
