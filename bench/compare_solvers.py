@@ -429,7 +429,16 @@ def main():
                      for fid, x in r.items()}
             rows.setdefault(key, {})[fset["name"]] = r
             print(fset["name"], key, "done", flush=True)
-        json.dump({"rows": rows, "meta": meta}, open(res_path, "w"), indent=1, default=float)
+            # Merge into the file as it is now (several runs of this script may share WORK).
+            cur = json.load(open(res_path)) if os.path.exists(res_path) else {"rows": {}, "meta": {}}
+            cur["rows"].setdefault(key, {})[fset["name"]] = r
+            for k, v in meta.items():
+                cur["meta"][k] = dict(cur["meta"].get(k, {}), **v) if isinstance(v, dict) else v
+            tmp = res_path + ".%d" % os.getpid()
+            json.dump(cur, open(tmp, "w"), indent=1, default=float)
+            os.replace(tmp, res_path)
+            rows = {k: dict(v) for k, v in cur["rows"].items()}
+            meta = cur["meta"]
 
     # References: the truth (simulated frames), starcal's identification with the focal length (real).
     results = {}
@@ -437,9 +446,14 @@ def main():
         if fset["truth"]:
             ref = {fr["id"]: axes_icrs(*truth_axes(fr), fr["time_utc"]) for fr in fset["frames"]}
         else:
-            sc = rows.get(sc_key, {}).get(fset["name"])
-            ref = {fid: [np.array(v) for v in x["axes"]] for fid, x in (sc or {}).items()
-                   if not isinstance(sc, str) and x.get("solved")}
+            # starcal's identification with the focal length; solve-field's (no scale) where
+            # starcal has none (named under the table).
+            ref = {}
+            for key in ("solve-field (astrometry.net)|no", sc_key):
+                sc = rows.get(key, {}).get(fset["name"])
+                if isinstance(sc, dict):
+                    ref.update({fid: [np.array(v) for v in x["axes"]] for fid, x in sc.items() if x.get("solved")})
+                    meta.setdefault("reference", {})[fset["name"]] = key
         for key, per in rows.items():
             if fset["name"] not in per:
                 continue
@@ -455,6 +469,8 @@ def main():
     if meta["db_build_s"]:
         md += "\n\nstarcal pattern databases (`starcal catalog build`, not in the times above): " + ", ".join(
             f"{k} {v:.1f} s" for k, v in meta["db_build_s"].items()) + " process wall."
+    if meta.get("reference"):
+        md += "\n\nReference of the real frames: " + "; ".join(f"{k}: {v}" for k, v in meta["reference"].items()) + "."
     print("\n" + md)
     open(os.path.join(work, "comparison.md"), "w").write(md + "\n")
     for key, per in results.items():
