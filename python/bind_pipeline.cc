@@ -132,9 +132,13 @@ py::dict IdentificationToPython(const calibrate::FrameReport& r) {
   d["status"] = r.status;
   d["reason"] = r.reason;
   d["stars_detected"] = r.stars_detected;
-  // Lost in space: the chance of an accidental pattern match; None when identified from a hint.
+  // The chance that the matches arose by accident (lost-in-space or verified hint); None when not identified.
   d["false_match_probability"] =
       std::isnan(r.false_match_probability) ? py::object(py::none()) : py::object(py::float_(r.false_match_probability));
+  d["identified_by"] = r.identified_by;  // "hint", "lost_in_space" or ""
+  d["hint_note"] = r.hint_note;          // why a given hint was not used ("" otherwise)
+  d["parity"] = ParityName(r.parity);
+  d["identification_ms"] = r.identification_ms;
   d["cam_from_icrs"] = QuaternionArray(id.cam_from_icrs);
   const Pointing p = PointingFromCamFromIcrs(id.cam_from_icrs);
   d["boresight_ra_deg"] = p.ra_rad * kRadToDeg;

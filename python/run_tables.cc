@@ -9,7 +9,8 @@ namespace starcal::python {
 py::dict FramesTable(const PyRun& r) {
   const auto& reports = r.run.reports;
   const py::ssize_t n = static_cast<py::ssize_t>(reports.size());
-  py::list ids, series, status, reason;
+  py::list ids, series, status, reason, identified_by, parity, hint_note;
+  py::array_t<double> focal(n), false_match(n), identification_ms(n);
   py::array_t<bool> used(n);
   py::array_t<int32_t> detected(n), stars_used(n);
   py::array_t<double> q({n, py::ssize_t{4}}), rms(n), sig({n, py::ssize_t{3}});
@@ -17,6 +18,10 @@ py::dict FramesTable(const PyRun& r) {
     const calibrate::FrameReport& f = reports[i];
     ids.append(f.frame_id), series.append(f.series), status.append(f.status), reason.append(f.reason);
     detected.mutable_at(i) = f.stars_detected;
+    identified_by.append(f.identified_by), hint_note.append(f.hint_note);
+    parity.append(f.identification.ok ? ParityName(f.parity) : "");
+    focal.mutable_at(i) = f.identification.ok ? f.identification.focal_length_mm : NAN;
+    false_match.mutable_at(i) = f.false_match_probability, identification_ms.mutable_at(i) = f.identification_ms;
     const bool has = f.solution.has_value();
     used.mutable_at(i) = has && f.solution->used;
     stars_used.mutable_at(i) = has ? f.solution->stars_used : 0;
@@ -29,6 +34,9 @@ py::dict FramesTable(const PyRun& r) {
   d["frame_id"] = ids, d["series"] = series, d["status"] = status, d["reason"] = reason;
   d["stars_detected"] = detected, d["used"] = used, d["stars_used"] = stars_used;
   d["cam_from_icrs"] = q, d["residual_rms_px"] = rms, d["attitude_sigma_arcsec"] = sig;
+  // The identification columns of frames.csv.
+  d["identified_by"] = identified_by, d["identified_focal_length_mm"] = focal, d["parity"] = parity;
+  d["false_match_probability"] = false_match, d["identification_ms"] = identification_ms, d["hint_note"] = hint_note;
   return d;
 }
 

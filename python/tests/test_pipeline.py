@@ -61,6 +61,8 @@ def test_calibrate_a_manifest_file_matches_the_cli(sim_series, catalog, tmp_path
     cli_frames = read_csv(sim_series / "cal" / "frames.csv")
     assert list(frames["frame_id"]) == cli_frames["frame_id"]
     assert frames["used"].all()
+    assert list(frames["identified_by"]) == ["hint"] * len(frames["frame_id"])  # the simulation's hints, verified
+    assert np.all(frames["false_match_probability"] < 1e-9)
     q_cli = np.column_stack([cli_frames[k] for k in ["qw", "qx", "qy", "qz"]])
     assert np.max(np.abs(np.abs(np.sum(frames["cam_from_icrs"] * q_cli, axis=1)) - 1)) <= 1e-9
     stars = r.stars
@@ -107,7 +109,8 @@ def test_identify_matches_the_cli(sim_series, catalog, tmp_path):
     # Lost in space (no hint) finds the same attitude within 1 arcsec.
     lis = starcal.identify(dets, manifest["camera"], time_utc=frame["time_utc"], catalog=catalog)
     assert lis["identified"], lis["reason"]
-    assert r["false_match_probability"] is None  # from the hint
+    assert r["identified_by"] == "hint" and lis["identified_by"] == "lost_in_space"
+    assert 0 <= r["false_match_probability"] < 1e-9  # the hinted match verified like lost-in-space
     assert 0 <= lis["false_match_probability"] < 1e-9  # the identifier's acceptance threshold
     angle = 2 * np.arccos(min(1.0, abs(np.dot(lis["cam_from_icrs"], q_cli))))
     assert np.degrees(angle) * 3600 < 1.0

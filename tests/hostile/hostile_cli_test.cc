@@ -304,6 +304,30 @@ TEST_F(Hostile, AttitudeWithNoUsableFrameExits3) {
   Expect(r, 3, {"m.json: no frame could be identified (1 frames; first: frame f1: unidentified"});
 }
 
+// The same from identify (one line), calibrate and run (each skipped frame's line before it):
+// exit 3 and nothing left in --out, not even run's resume cache.
+TEST_F(Hostile, IdentifyCalibrateRunWithNoIdentifiableFrameExit3) {
+  const LimitedRun r = Starcal({"identify", Manifest(), "--out", "out", "--quiet"});
+  if (r.exit_code == 1 && r.err.find("catalog") != std::string::npos) GTEST_SKIP() << "no catalogue: " << r.err;
+  Expect(r, 3, {"m.json: no frame could be identified (1 frames; first: frame f1: unidentified"});
+  for (const char* command : {"calibrate", "run"}) {
+    const LimitedRun c = Starcal({command, Manifest(), "--out", "out", "--quiet"});
+    if (c.err.find("Plotly") != std::string::npos) continue;  // run without Plotly.js: refused before the work
+    EXPECT_EQ(c.exit_code, 3) << command << ": " << c.err;
+    EXPECT_NE(c.err.find("starcal: " + Path("m.json") + ": no frame could be identified"), std::string::npos) << c.err;
+    EXPECT_FALSE(fs::exists(Path("out"))) << command << " left " << Path("out");
+  }
+}
+
+// Detection options where no detection runs (the frames are detections CSVs): refused, exit 2.
+TEST_F(Hostile, DetectionOptionsOnDetectionsFramesAreRefused) {
+  for (const char* command : {"identify", "calibrate", "run"}) {
+    const LimitedRun r = Starcal({command, Manifest(), "--out", "out", "--threshold-sigma", "4", "--min-snr", "10"});
+    if (r.err.find("Plotly") != std::string::npos) continue;  // run without Plotly.js: refused before the work
+    Expect(r, 2, {"--threshold-sigma, --min-snr: frame f1 of ", "m.json gives detections, not an image, so detection does not run"});
+  }
+}
+
 TEST_F(Hostile, MapOnAFullStdoutFails) {
   Write("p.csv", "x_px,y_px\n1,2\n3,4\n");
   Expect(Starcal({"map", "--calibration", Calibration(), "--pixels", "p.csv"}, "/dev/full"), 1,

@@ -5,3 +5,6 @@ starcal_test(test_pipeline_images
 starcal_test(test_pipeline_run
   SOURCES run_test.cc
   DEPS starcal_pipeline starcal_sim)
+starcal_test(test_pipeline_hints
+  SOURCES hints_test.cc
+  DEPS starcal_pipeline starcal_sim)

@@ -46,9 +46,10 @@ TEST(Determinism, RunGivesIdenticalOutputsFor1And2And4ThreadsAndRepeatedRuns) {
   ASSERT_TRUE(reference.contains("camera") || reference.size() > 3);
   for (size_t k = 1; k < outs.size(); ++k) {
     SCOPED_TRACE(outs[k]);
-    // Every digit written: the JSON text without provenance and timing, frames.csv, stars.csv.
+    // Every digit written: the JSON text without provenance and timing, frames.csv (without its
+    // identification time), stars.csv.
     EXPECT_EQ(ComparableCalibration(outs[k] + "/calibration.json").dump(1), reference.dump(1));
-    EXPECT_EQ(Slurp(outs[k] + "/frames.csv"), Slurp(outs[0] + "/frames.csv"));
+    EXPECT_EQ(ComparableFramesCsv(outs[k] + "/frames.csv"), ComparableFramesCsv(outs[0] + "/frames.csv"));
     EXPECT_EQ(Slurp(outs[k] + "/stars.csv"), Slurp(outs[0] + "/stars.csv"));
   }
   // The simulation's seed is recorded in its truth.
@@ -94,7 +95,7 @@ TEST(Resumption, KilledRunLeavesNoPartialFileAndResumesToTheUninterruptedResult)
   EXPECT_FALSE(fs::exists(killed + "/.partial"));
   EXPECT_EQ(ComparableCalibration(killed + "/calibration.json").dump(1),
             ComparableCalibration(clean + "/calibration.json").dump(1));
-  EXPECT_EQ(Slurp(killed + "/frames.csv"), Slurp(clean + "/frames.csv"));
+  EXPECT_EQ(ComparableFramesCsv(killed + "/frames.csv"), ComparableFramesCsv(clean + "/frames.csv"));
   EXPECT_EQ(Slurp(killed + "/stars.csv"), Slurp(clean + "/stars.csv"));
 }
 

@@ -1,5 +1,7 @@
 #include "cli_support.h"
 
+#include "starcal/core/csv.h"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -98,6 +100,24 @@ std::string Slurp(const std::string& path) {
   std::ostringstream ss;
   ss << f.rdbuf();
   return ss.str();
+}
+
+std::string ComparableFramesCsv(const std::string& path) {
+  const CsvTable t = CsvTable::Read(path);
+  const size_t timing = t.Column("identification_ms");
+  std::string out;
+  auto add_row = [&](const std::vector<std::string>& fields) {
+    for (size_t c = 0; c < fields.size(); ++c)
+      if (c != timing) out += fields[c] + ",";
+    out += "\n";
+  };
+  add_row(t.header());
+  for (size_t r = 0; r < t.num_rows(); ++r) {
+    std::vector<std::string> fields;
+    for (size_t c = 0; c < t.header().size(); ++c) fields.push_back(t.Field(r, c));
+    add_row(fields);
+  }
+  return out;
 }
 
 nlohmann::json ComparableCalibration(const std::string& path) {

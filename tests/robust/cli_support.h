@@ -32,6 +32,8 @@ std::vector<std::string> ListFiles(const std::string& folder);
 std::string Slurp(const std::string& path);
 // calibration.json without the keys that legitimately differ between runs (provenance, timing).
 nlohmann::json ComparableCalibration(const std::string& path);
+// frames.csv text without its identification_ms column (wall time, legitimately differs between runs).
+std::string ComparableFramesCsv(const std::string& path);
 // Simulates a small series (tetra3 preset, `stars` per frame) into `folder` with extra simulate arguments.
 void SimulateSmallSeries(const std::string& folder, int frames, int stars, const std::vector<std::string>& extra = {});
 

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -117,6 +118,20 @@ void RequireIdentifiedFrame(const std::vector<calibrate::FrameReport>& reports, 
                                       first.frame_id, first.status, first.reason);
   if (unreadable) throw InputError(manifest_path, why);
   throw NothingIdentifiedError(manifest_path + ": " + why);
+}
+
+std::string FrameIdentificationLine(const calibrate::FrameReport& r) {
+  const std::string time = std::isfinite(r.identification_ms) ? fmt::format(", {:.1f} ms", r.identification_ms) : "";
+  std::string line = fmt::format("frame {}: {}", r.frame_id, r.status);
+  if (r.identification.ok)
+    line += fmt::format(" by {}, {} stars, f {:.4f} mm, parity {}, false-match probability {:.1e}{}",
+                        r.identified_by.empty() ? "?" : r.identified_by, r.identification.stars.size(),
+                        r.identification.focal_length_mm, ParityName(r.parity), r.false_match_probability, time);
+  else
+    line += time;
+  if (!r.reason.empty()) line += ": " + r.reason;
+  else if (!r.hint_note.empty()) line += " (" + r.hint_note + ")";
+  return line;
 }
 
 std::string IdentificationSummary(const std::vector<calibrate::FrameReport>& reports) {

@@ -60,6 +60,10 @@ void WriteFrameTables(const std::string& out_dir, const std::vector<calibrate::F
 // the count and the first frame's reason, in one line.
 void RequireIdentifiedFrame(const std::vector<calibrate::FrameReport>& reports, const std::string& manifest_path);
 
+// One line per frame of identification: outcome, how (hint or lost-in-space), matched stars,
+// fitted focal length, parity, false-match probability and time; the reason when not identified.
+std::string FrameIdentificationLine(const calibrate::FrameReport& report);
+
 // Human summary of identification outcomes ("72 frames: 72 identified").
 std::string IdentificationSummary(const std::vector<calibrate::FrameReport>& reports);
 

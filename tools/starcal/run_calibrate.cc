@@ -152,6 +152,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   const pipeline::RunOptions options = MakeRunOptions(a, full_run);
   const series::Manifest m = ReadManifestForCommand(a.manifest);
   pipeline::MakeCalibrator(options.calibration, m, m.camera.focal_length_mm);  // refuses what the manifest rules out
+  pipeline::CheckDetectionOptionsApply(m, options.identify);
   const std::optional<sim::Truth> truth = a.truth.empty() ? std::nullopt : std::optional(sim::ReadTruth(a.truth));
   const catalog::Catalog cat = LoadCatalogFor(m, a.id.quiet);
   ProgressPrinter progress("identify", a.id.quiet);
@@ -174,7 +175,12 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
     if (!a.id.quiet) std::fprintf(stderr, "%s\n", IdentificationSummary(reports).c_str());
     for (const auto& r : reports)
       if (r.status != "ok") std::fprintf(stderr, "skipped frame %s: %s\n", r.frame_id.c_str(), r.reason.c_str());
-    RequireIdentifiedFrame(reports, m.path);
+    try {
+      RequireIdentifiedFrame(reports, m.path);
+    } catch (const NothingIdentifiedError&) {
+      if (resume) pipeline::RemoveResumeCache(*resume);  // nothing left in --out (SPEC section 6)
+      throw;
+    }
   };
   if (full_run && !a.no_analyses && a.degree == 0)
     std::fprintf(stderr, "analyses skipped: they need --distortion-degree >= 1\n");

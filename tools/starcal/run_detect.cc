@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "common.h"
+#include "detect_args.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
 #include "starcal/detect/detect.h"
@@ -20,7 +21,7 @@ Command AddDetect(CLI::App& app) {
   struct Args {
     std::string manifest, out, centroid = "psf";
     int threads = 0;
-    double threshold_sigma = 5.0, fwhm_px = 2.5, gain = 0.0, min_snr = 6.0;
+    DetectionArgs detection;
     int max_stars = 0;
     bool quiet = false;
   };
@@ -31,13 +32,7 @@ Command AddDetect(CLI::App& app) {
   sub->add_option("--centroid", a->centroid,
                   "psf (2-D Gaussian fit), windowed (Gaussian-weighted moment) or moment (the paper's thresholded first moment)")
       ->check(CLI::IsMember({"psf", "windowed", "moment"}))->capture_default_str();
-  sub->add_option("--threshold-sigma", a->threshold_sigma, "Detection threshold (sigma of the 3x3 box sum)")
-      ->check(CLI::Range(1.0, 100.0))->capture_default_str();
-  sub->add_option("--fwhm-px", a->fwhm_px, "Expected PSF FWHM (px): centroid window and first guess")
-      ->check(CLI::Range(0.5, 30.0))->capture_default_str();
-  sub->add_option("--gain", a->gain, "Gain (e/ADU); 0 = the image's GAIN keyword, else unknown")
-      ->check(CLI::Range(0.0, 1e6))->capture_default_str();
-  sub->add_option("--min-snr", a->min_snr, "Drop detections below this SNR")->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  AddDetectionArgs(sub, &a->detection);
   sub->add_option("--max-stars", a->max_stars, "Keep at most this many stars per frame (0 = all)")
       ->check(CLI::Range(0, 1000000))->capture_default_str();
   sub->add_flag("--quiet", a->quiet, "No progress output");
@@ -45,25 +40,19 @@ Command AddDetect(CLI::App& app) {
     const series::Manifest m = ReadManifestForCommand(a->manifest);
     pipeline::DetectFramesOptions o;
     o.num_threads = a->threads;
+    o.detect = a->detection.options;
     o.detect.centroid = a->centroid == "psf"        ? detect::CentroidMethod::kPsfFit
                         : a->centroid == "windowed" ? detect::CentroidMethod::kWindowed
                                                     : detect::CentroidMethod::kFirstMoment;
-    o.detect.threshold_sigma = a->threshold_sigma;
-    o.detect.fwhm_guess_px = a->fwhm_px;
-    o.detect.gain_e_per_adu = a->gain;
-    o.detect.min_snr = a->min_snr;
     o.detect.max_stars = a->max_stars;
     std::string why;
     if (!o.IsValid(&why)) throw OptionsError("detect: " + why);
     ProgressPrinter progress("detect", a->quiet);
     const auto frames = pipeline::DetectFrames(m, o, a->out, std::ref(progress));
-    const nlohmann::json options = {{"threads", a->threads},
-                                    {"centroid", detect::CentroidMethodName(o.detect.centroid)},
-                                    {"threshold_sigma", a->threshold_sigma},
-                                    {"fwhm_px", a->fwhm_px},
-                                    {"gain_e_per_adu", a->gain},
-                                    {"min_snr", a->min_snr},
-                                    {"max_stars", a->max_stars}};
+    nlohmann::json options = {{"threads", a->threads},
+                              {"centroid", detect::CentroidMethodName(o.detect.centroid)},
+                              {"max_stars", a->max_stars}};
+    options.update(DetectionArgsJson(a->detection));
     nlohmann::json summary = pipeline::DetectionSummaryJson(frames);
     summary["provenance"] = Provenance(CommandLine(), options, &m);
     const series::Manifest detected = pipeline::DetectedManifest(m, frames);

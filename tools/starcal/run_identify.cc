@@ -17,6 +17,7 @@ void AddIdentifyArgs(CLI::App* sub, IdentifyArgs* a) {
   sub->add_flag("--chromatic-refraction", a->chromatic, "Refraction per star colour (B-V)");
   sub->add_option("--match-tolerance-px", a->tolerance_px, "Final match distance (px)")->check(CLI::Range(0.1, 100.0))->capture_default_str();
   sub->add_flag("--quiet", a->quiet, "No progress output");
+  AddDetectionArgs(sub, &a->detection);
 }
 
 pipeline::IdentifyOptions MakeIdentifyOptions(const IdentifyArgs& a) {
@@ -27,13 +28,15 @@ pipeline::IdentifyOptions MakeIdentifyOptions(const IdentifyArgs& a) {
   o.physics.space_motion = !a.no_space_motion;
   o.physics.chromatic_refraction = a.chromatic;
   o.guided.final_tolerance_px = a.tolerance_px;
+  o.detection = a.detection.options;
+  o.detection_options_given = GivenDetectionArgs(a.detection);
   return o;
 }
 
 nlohmann::json IdentifyArgsJson(const IdentifyArgs& a) {
   return {{"threads", a.threads}, {"refraction", !a.no_refraction}, {"aberration", !a.no_aberration},
           {"space_motion", !a.no_space_motion}, {"chromatic_refraction", a.chromatic},
-          {"match_tolerance_px", a.tolerance_px}};
+          {"match_tolerance_px", a.tolerance_px}, {"detection", DetectionArgsJson(a.detection)}};
 }
 
 Command AddIdentify(CLI::App& app) {
@@ -48,9 +51,13 @@ Command AddIdentify(CLI::App& app) {
   AddIdentifyArgs(sub, &a->id);
   Runner run = [a]() {
     const series::Manifest m = ReadManifestForCommand(a->manifest);
+    const pipeline::IdentifyOptions options = MakeIdentifyOptions(a->id);
+    pipeline::CheckDetectionOptionsApply(m, options);  // before the work
     const catalog::Catalog cat = LoadCatalogFor(m, a->id.quiet);
     ProgressPrinter progress("identify", a->id.quiet);
-    const auto reports = pipeline::IdentifyFrames(m, cat, MakeIdentifyOptions(a->id), std::ref(progress));
+    const auto reports = pipeline::IdentifyFrames(m, cat, options, std::ref(progress));
+    if (!a->id.quiet)
+      for (const auto& r : reports) std::printf("%s\n", FrameIdentificationLine(r).c_str());
     RequireIdentifiedFrame(reports, m.path);
     MakeDirectories(a->out);
     WriteFrameTables(a->out, reports, nullptr, {});

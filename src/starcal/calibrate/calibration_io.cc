@@ -26,6 +26,10 @@ std::string FramesCsv(const std::vector<FrameReport>& frames) {
   for (const auto& s : sensors) header.push_back("temperature_" + s + "_c");
   header.push_back("status");
   header.push_back("reason");
+  // Identification details (issue 16), after the columns of earlier versions.
+  for (const char* h : {"identified_by", "identified_focal_length_mm", "parity", "false_match_probability",
+                        "identification_ms", "hint_note"})
+    header.push_back(h);
   CsvWriter w(header);
   for (const auto& f : frames) {
     w.Add(f.frame_id).Add(f.series).Add(f.time_utc).Add(f.exposure_ms).Add(f.stars_detected);
@@ -55,6 +59,15 @@ std::string FramesCsv(const std::vector<FrameReport>& frames) {
       else w.Add(it->second);
     }
     w.Add(f.status).Add(f.reason);
+    const bool identified = f.identification.ok;
+    w.Add(f.identified_by);
+    if (identified) w.Add(f.identification.focal_length_mm).Add(std::string(ParityName(f.parity)));
+    else w.Add(std::string()).Add(std::string());
+    if (std::isfinite(f.false_match_probability)) w.Add(f.false_match_probability);
+    else w.Add(std::string());
+    if (std::isfinite(f.identification_ms)) w.Add(f.identification_ms);
+    else w.Add(std::string());
+    w.Add(f.hint_note);
     w.EndRow();
   }
   return w.text();
@@ -88,7 +101,11 @@ std::string StarsCsv(const std::vector<FrameReport>& frames, const CalibrationRe
         w.Add(s->predicted_px.x()).Add(s->predicted_px.y()).Add(s->residual_um.x()).Add(s->residual_um.y());
         w.Add(s->residual_uncorrected_um.x()).Add(s->residual_uncorrected_um.y());
       } else {
-        for (int k = 0; k < 6; ++k) w.Add(std::string());
+        // No calibration: the identification's prediction (its attitude and camera).
+        for (int k = 0; k < 2; ++k)
+          if (std::isfinite(o.predicted_px[k])) w.Add(o.predicted_px[k]);
+          else w.Add(std::string());
+        for (int k = 0; k < 4; ++k) w.Add(std::string());
       }
       w.Add(static_cast<double>(o.v_mag)).Add(static_cast<double>(o.b_v));
       w.Add(std::string(1, o.spectral_class)).Add(o.flux);

@@ -10,6 +10,7 @@
 
 #include "starcal/calibrate/calibration_frame.h"
 #include "starcal/calibrate/calibration_result.h"
+#include "starcal/core/parity.h"
 #include "starcal/identify/observations.h"
 
 namespace starcal::calibrate {
@@ -24,9 +25,19 @@ struct FrameReport {
   double identification_rms_um = NAN;           // residual RMS of the identification fit (um)
   identify::IdentifiedFrame identification;     // stars and attitude from identification
   std::optional<FrameSolution> solution;        // calibration outcome
-  // Lost-in-space frames: the chance that the pattern match arose by accident (LisResult); NaN
-  // for frames identified from a pointing hint, or taken from a resume cache.
+  // The chance that the identification's matches arose by accident: LisResult's for
+  // lost-in-space frames, GuidedMatchFalseMatchProbability's for hinted ones; NaN when not
+  // identified.
   double false_match_probability = NAN;
+  // How the frame was identified: "hint" (guided match near the manifest's pointing_hint,
+  // verified by its false-match probability, identify/guided_verify.h), "lost_in_space", or ""
+  // when it was not identified.
+  std::string identified_by;
+  // Why a given pointing hint was not used (no roll_deg, or the hinted match failed or was not
+  // verified): the frame then went to lost-in-space. Empty otherwise.
+  std::string hint_note;
+  Parity parity = Parity::kNormal;              // image parity found by identification
+  double identification_ms = NAN;               // wall time of identification (detection excluded)
   std::string status = "ok";                    // ok | rejected | unidentified | unreadable
   std::string reason;
 };

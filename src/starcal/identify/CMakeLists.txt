@@ -6,9 +6,11 @@ set(_identify_lis_sources
   pattern_database_io.cc
   lis_verify.cc
   lost_in_space.cc
+  pattern_candidates.cc
 )
 set(_identify_guided_sources
   guided_match.cc
+  guided_verify.cc
 )
 
 starcal_module(identify

@@ -10,6 +10,7 @@
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
 #include "starcal/identify/lis_verify.h"
+#include "starcal/identify/pattern_candidates.h"
 
 namespace starcal::identify {
 namespace {
@@ -154,10 +155,15 @@ LisResult IdentifyLostInSpace(const std::vector<detect::Detection>& detections,
                            std::max(options.min_match_radius_px,
                                     options.match_radius_fraction * diagonal_px) * 4.0);
 
-  const int n = std::min<int>(options.max_pattern_detections, static_cast<int>(usable.size()));
+  // Pattern stars: the star-like detections, brightest first (pattern_candidates.h).
+  const std::vector<int> pattern = PatternCandidates(detections, usable, options.max_pattern_detections);
+  if (pattern.size() < static_cast<size_t>(kPatternStars))
+    return finish(LisStatus::kTooFewDetections,
+                  std::to_string(pattern.size()) + " star-like detections, at least 4 needed");
+  const int n = static_cast<int>(pattern.size());
   std::vector<Eigen::Vector3d> cam_nominal(n);
   for (int i = 0; i < n; ++i)
-    cam_nominal[i] = nominal.CamVector(detections[usable[i]].x_px, detections[usable[i]].y_px);
+    cam_nominal[i] = nominal.CamVector(detections[pattern[i]].x_px, detections[pattern[i]].y_px);
 
   std::vector<Parity> parities;
   if (camera.parity != Parity::kFlipped) parities.push_back(Parity::kNormal);
@@ -208,7 +214,7 @@ LisResult IdentifyLostInSpace(const std::vector<detect::Detection>& detections,
                 pinhole.mirror_x = parity == Parity::kFlipped ? -1.0 : 1.0;
                 std::vector<PixelStarPair> pairs;
                 for (int m = 0; m < kPatternStars; ++m)
-                  pairs.push_back({usable[members[m]], p.stars[order[m]]});
+                  pairs.push_back({pattern[members[m]], p.stars[order[m]]});
                 const Eigen::Matrix3d attitude =
                     FitAttitudeAndFocal(detections, pairs, database, &pinhole);
                 // A mirrored fit leaves large residuals: reject before the costly check.

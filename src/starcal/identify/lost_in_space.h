@@ -36,7 +36,7 @@ void SetFocalRangeFromHorizontalFov(double min_fov_deg, double max_fov_deg, LisC
 
 // Tuning of the identifier.
 struct LisOptions {
-  int max_pattern_detections = 24;     // brightest detections that form image patterns
+  int max_pattern_detections = 24;     // star-like detections (pattern_candidates.h) forming patterns
   double centroid_sigma_px = 0.5;      // assumed 1-sigma centroid error (px), sets tolerances
   double ratio_tolerance = 0.006;      // edge-ratio slack for model errors (f, distortion)
   double match_radius_fraction = 0.003;  // final match radius / image diagonal

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,9 @@ struct StarObservation {
   float v_mag = 99.0f;                // V magnitude
   float b_v = 0.0f;                   // B-V (mag)
   char spectral_class = '?';          // O B A F G K M or '?'
+  // Where identification predicts the star (px): its attitude and camera (the nominal one with
+  // the identified focal length, or the given calibration); NaN when not predicted.
+  Eigen::Vector2d predicted_px{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
 };
 
 // Result of identifying one frame.

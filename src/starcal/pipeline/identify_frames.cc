@@ -1,6 +1,7 @@
 #include "starcal/pipeline/identify_frames.h"
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
@@ -15,6 +17,7 @@
 #include "starcal/core/units.h"
 #include "starcal/astrometry/utc_time.h"
 #include "starcal/detect/detect.h"
+#include "starcal/identify/guided_verify.h"
 #include "starcal/identify/lost_in_space.h"
 #include "starcal/identify/pattern_database.h"
 #include "starcal/image/image_io.h"
@@ -29,7 +32,15 @@ bool IdentifyOptions::IsValid(std::string* error) const {
     if (error) *error = "threads must be >= 1";
     return false;
   }
-  return true;
+  return detection.IsValid(error);
+}
+
+void CheckDetectionOptionsApply(const series::Manifest& m, const IdentifyOptions& opt) {
+  if (opt.detection_options_given.empty()) return;
+  for (const auto& f : m.frames)
+    if (!f.detections_path.empty() || f.detections)
+      throw OptionsError(fmt::format("{}: frame {} of {} gives detections, not an image, so detection does not run",
+                                     fmt::join(opt.detection_options_given, ", "), f.id, m.path));
 }
 
 camera::CameraModel NominalCamera(const series::Manifest& m) {
@@ -73,7 +84,7 @@ identify::PatternDatabase LoadPatternDatabaseFor(const std::string& path, const 
 
 calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::FrameSpec& f,
                                    const catalog::Catalog& cat, const camera::CameraModel& cam_in,
-                                   const identify::PatternDatabase* database,
+                                   const std::function<const identify::PatternDatabase&()>& database,
                                    const IdentifyOptions& opt) {
   camera::CameraModel cam = cam_in;
   calibrate::FrameReport r;
@@ -101,7 +112,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
         return r;
       }
       detect::DetectSummary summary;
-      dets = detect::DetectStars(img, detect::DetectOptions(), &summary);
+      dets = detect::DetectStars(img, opt.detection, &summary);
       if (!summary.usable) {
         r.status = "unusable";
         r.reason = name + ": " + summary.reason;
@@ -114,11 +125,52 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     return r;
   }
   r.stars_detected = static_cast<int>(dets.size());
-  Eigen::Quaterniond hint;
-  identify::GuidedMatchOptions guided = opt.guided;
-  if (f.pointing_hint) {
-    hint = CamFromIcrsFromPointing(*f.pointing_hint);
-  } else {
+  const auto started = std::chrono::steady_clock::now();
+  auto stop_clock = [&]() {
+    r.identification_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+  };
+  const astrometry::ApparentPlaces places(f.time, m.site, f.velocity_km_s, opt.physics);
+  const double half_diag = std::atan(std::hypot(m.camera.width_px, m.camera.height_px) * 0.5 *
+                                     m.camera.pixel_pitch_um * 1e-3 / (m.camera.focal_length_mm * 0.85));
+  // Guided match near an attitude, against the catalogue stars of its field (left in cands).
+  std::vector<identify::CandidateStar> cands;
+  auto match_near = [&](const Eigen::Quaterniond& hint, const identify::GuidedMatchOptions& guided) {
+    const Eigen::Vector3d boresight = hint.inverse() * Eigen::Vector3d::UnitZ();
+    const auto idx = cat.QueryCone(boresight, half_diag + opt.guided.max_pointing_error_deg * kDegToRad * 1.5);
+    cands.clear();
+    cands.reserve(idx.size());
+    for (uint32_t i : idx) {
+      const auto& s = cat.star(i);
+      identify::CandidateStar c;
+      c.catalog_index = i;
+      c.catalog_id = s.id;
+      c.direction_icrs = places.DirectionIcrs(s);
+      c.v_mag = s.v_mag;
+      cands.push_back(c);
+    }
+    return identify::GuidedMatch(dets, cands, cam, hint, guided);
+  };
+  // A pointing hint with its roll: the guided match near it, accepted only when verified (a hint
+  // far from the truth may pair enough unrelated stars); otherwise lost-in-space, the reason kept.
+  if (f.pointing_hint && f.pointing_hint_has_roll) {
+    r.identification = match_near(CamFromIcrsFromPointing(*f.pointing_hint), opt.guided);
+    const double p = identify::GuidedMatchFalseMatchProbability(r.identification, dets, cands, cam, opt.guided);
+    if (r.identification.ok && p <= identify::LisOptions().max_false_match_probability) {
+      r.identified_by = "hint";
+      r.false_match_probability = p;
+    } else {
+      r.hint_note = r.identification.ok
+                        ? fmt::format("hinted match not verified ({} stars, false-match probability {:.1e})",
+                                      r.identification.stars.size(), p)
+                        : "hinted match failed: " + r.identification.reason;
+      r.identification = identify::IdentifiedFrame();
+    }
+  } else if (f.pointing_hint) {
+    r.hint_note = "the hint gives no roll_deg: roll searched by lost-in-space";
+  }
+  const std::string hint_prefix = r.hint_note.empty() ? "" : r.hint_note + "; ";
+  if (r.identified_by.empty()) {
+    identify::GuidedMatchOptions guided = opt.guided;
     // Lost in space: pattern identification, then the guided match refines from its answer.
     identify::LisCamera lc;
     lc.width_px = m.camera.width_px;
@@ -126,49 +178,41 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     lc.pixel_pitch_um = m.camera.pixel_pitch_um;
     lc.focal_length_mm = m.camera.focal_length_mm;
     lc.parity = m.camera.parity;
-    const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, *database);
+    const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, database());
+    stop_clock();
     if (!lis.identified()) {
       r.status = "unidentified";
-      r.reason = "lost-in-space: " + lis.reason;
+      r.reason = hint_prefix + "lost-in-space: " + lis.reason;
       return r;
     }
+    r.parity = lis.parity;
     if (lis.parity == identify::Parity::kFlipped) {
       r.status = "unidentified";
-      r.reason = "lost-in-space found a mirrored image; flipped parity is not yet supported by calibration";
+      r.reason = hint_prefix + "lost-in-space found a mirrored image; flipped parity is not yet supported by calibration";
       return r;
     }
-    hint = lis.cam_from_icrs;
     r.false_match_probability = lis.false_match_probability;
     cam.focal_length_mm = lis.focal_length_mm;
     guided.max_pointing_error_deg = 0.3;
     guided.max_focal_error = 0.01;
+    r.identification = match_near(lis.cam_from_icrs, guided);
+    if (r.identification.ok) r.identified_by = "lost_in_space";
   }
-  const astrometry::ApparentPlaces places(f.time, m.site, f.velocity_km_s, opt.physics);
-  const double half_diag = std::atan(std::hypot(m.camera.width_px, m.camera.height_px) * 0.5 *
-                                     m.camera.pixel_pitch_um * 1e-3 / (m.camera.focal_length_mm * 0.85));
-  const Eigen::Vector3d boresight = hint.inverse() * Eigen::Vector3d::UnitZ();
-  const auto idx = cat.QueryCone(boresight, half_diag + opt.guided.max_pointing_error_deg * kDegToRad * 1.5);
-  std::vector<identify::CandidateStar> cands;
-  cands.reserve(idx.size());
-  for (uint32_t i : idx) {
-    const auto& s = cat.star(i);
-    identify::CandidateStar c;
-    c.catalog_index = i;
-    c.catalog_id = s.id;
-    c.direction_icrs = places.DirectionIcrs(s);
-    c.v_mag = s.v_mag;
-    cands.push_back(c);
-  }
-  r.identification = identify::GuidedMatch(dets, cands, cam, hint, guided);
+  stop_clock();
   if (!r.identification.ok) {
     r.status = "unidentified";
-    r.reason = r.identification.reason;
+    r.reason = hint_prefix + r.identification.reason;
     return r;
   }
+  // Predictions of the identified stars with the identification's attitude and camera.
+  camera::CameraModel predicting = cam;
+  predicting.focal_length_mm = r.identification.focal_length_mm;
+  const Eigen::Matrix3d cam_from_icrs = r.identification.cam_from_icrs.toRotationMatrix();
   for (auto& o : r.identification.stars) {
     const auto& s = cat.star(o.catalog_index);
     o.b_v = s.has_b_v ? s.b_v : NAN;
     o.spectral_class = s.spectral_class;
+    if (const auto px = predicting.PixelFromDirection(cam_from_icrs * o.direction_icrs)) o.predicted_px = *px;
   }
   r.identification_rms_um = r.identification.residual_rms_px * m.camera.pixel_pitch_um;
   return r;
@@ -184,19 +228,31 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
   if (!opt.IsValid(&why)) throw OptionsError("identify: " + why);
   const camera::CameraModel cam = opt.camera ? *opt.camera : NominalCamera(m);
   const int n = static_cast<int>(m.frames.size());
-  // A pattern database only when some frame has no pointing hint.
+  // The pattern database, built (or loaded) once, when a frame first needs lost-in-space: a frame
+  // without pointing hint, or one whose hinted match failed. Its epoch is that of the first frame
+  // without hint (else the first frame), whichever frame asks first.
+  CheckDetectionOptionsApply(m, opt);
   std::unique_ptr<identify::PatternDatabase> database;
-  for (const auto& f : m.frames)
-    if (!f.pointing_hint) {
+  std::once_flag database_once;
+  const auto get_database = [&]() -> const identify::PatternDatabase& {
+    std::call_once(database_once, [&]() {
+      const series::FrameSpec* epoch_frame = &m.frames.front();
+      for (const auto& f : m.frames)
+        if (!f.pointing_hint) {
+          epoch_frame = &f;
+          break;
+        }
       identify::PatternDatabaseOptions dbo = identify::PatternDatabaseOptionsForCamera(
           m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um, m.camera.focal_length_mm, 0.1);
-      dbo.epoch_jyear = astrometry::JulianYearTT(f.time);
+      dbo.epoch_jyear = astrometry::JulianYearTT(epoch_frame->time);
       const std::string db_path =
           opt.pattern_database_path.empty() ? ManifestPatternDatabasePath(m) : opt.pattern_database_path;
       database = std::make_unique<identify::PatternDatabase>(
           db_path.empty() ? identify::BuildPatternDatabase(cat.stars(), dbo) : LoadPatternDatabaseFor(db_path, m, dbo));
-      break;
-    }
+    });
+    return *database;
+  };
+  const std::function<const identify::PatternDatabase&()> database_getter = get_database;
   std::vector<calibrate::FrameReport> out(n);
   std::atomic<int> next{0}, done{0};
   std::mutex progress_mutex;
@@ -205,7 +261,7 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
   auto worker = [&]() {
     for (int i = next++; i < n; i = next++) {
       try {
-        out[i] = IdentifyOne(m, m.frames[i], cat, cam, database.get(), opt);
+        out[i] = IdentifyOne(m, m.frames[i], cat, cam, database_getter, opt);
       } catch (...) {
         std::lock_guard<std::mutex> lock(failure_mutex);
         if (!failure) failure = std::current_exception();

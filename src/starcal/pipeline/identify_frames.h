@@ -12,6 +12,7 @@
 #include "starcal/calibrate/calibration_io.h"
 #include "starcal/camera/camera_model.h"
 #include "starcal/catalog/catalog.h"
+#include "starcal/detect/detect_options.h"
 #include "starcal/identify/guided_match.h"
 #include "starcal/series/manifest.h"
 
@@ -26,8 +27,17 @@ struct IdentifyOptions {
   // Lost-in-space pattern database file (`starcal catalog build`); empty = the manifest's
   // catalog.pattern_database, and when that is absent too, one is built in memory.
   std::string pattern_database_path;
+  // Star detection on image frames (`starcal detect`'s options). `detection_options_given`
+  // names the ones the caller set (e.g. "--threshold-sigma"): IdentifyFrames refuses them
+  // (OptionsError) when a frame gives detections instead of an image, as detection does not run.
+  detect::DetectOptions detection;
+  std::vector<std::string> detection_options_given;
   bool IsValid(std::string* error) const;
 };
+
+// Throws OptionsError when options.detection_options_given is not empty and some frame of the
+// manifest gives detections (a CSV or in memory) rather than an image.
+void CheckDetectionOptionsApply(const series::Manifest& manifest, const IdentifyOptions& options);
 
 // Progress callback: (frames done, frames total).
 using Progress = std::function<void(int, int)>;

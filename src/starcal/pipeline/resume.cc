@@ -17,7 +17,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kCacheVersion = 2;  // 2: one file per batch of frames
+constexpr int kCacheVersion = 3;  // 2: one file per batch of frames; 3: identification details
 
 uint64_t Fnv1a64(const std::string& bytes, uint64_t h = 1469598103934665603ull) {
   for (unsigned char c : bytes) {
@@ -143,12 +143,15 @@ json FrameReportToJson(const calibrate::FrameReport& r) {
   for (const auto& s : id.stars) {
     stars.push_back({s.detection_index, s.measured_px.x(), s.measured_px.y(), s.sigma_px, s.flux,
                      s.catalog_index, s.catalog_id, s.direction_icrs.x(), s.direction_icrs.y(),
-                     s.direction_icrs.z(), Number(s.v_mag), Number(s.b_v), std::string(1, s.spectral_class)});
+                     s.direction_icrs.z(), Number(s.v_mag), Number(s.b_v), std::string(1, s.spectral_class),
+                     Number(s.predicted_px.x()), Number(s.predicted_px.y())});
   }
   return {{"frame_id", r.frame_id}, {"series", r.series}, {"time_utc", r.time_utc},
           {"exposure_ms", r.exposure_ms}, {"temperatures_c", r.temperatures_c},
           {"stars_detected", r.stars_detected}, {"identification_rms_um", Number(r.identification_rms_um)},
           {"status", r.status}, {"reason", r.reason},
+          {"false_match_probability", Number(r.false_match_probability)}, {"identified_by", r.identified_by},
+          {"hint_note", r.hint_note}, {"parity", ParityName(r.parity)}, {"identification_ms", Number(r.identification_ms)},
           {"identification",
            {{"ok", id.ok}, {"reason", id.reason},
             {"cam_from_icrs", {id.cam_from_icrs.w(), id.cam_from_icrs.x(), id.cam_from_icrs.y(), id.cam_from_icrs.z()}},
@@ -168,6 +171,13 @@ calibrate::FrameReport FrameReportFromJson(const json& j, const std::string& sou
     r.identification_rms_um = NumberOr(j.at("identification_rms_um"), NAN);
     r.status = j.at("status").get<std::string>();
     r.reason = j.at("reason").get<std::string>();
+    r.false_match_probability = NumberOr(j.at("false_match_probability"), NAN);
+    r.identified_by = j.at("identified_by").get<std::string>();
+    r.hint_note = j.at("hint_note").get<std::string>();
+    const std::string parity = j.at("parity").get<std::string>();
+    if (parity != "normal" && parity != "flipped") throw InputError(source, "bad cached parity '" + parity + "'");
+    r.parity = parity == "flipped" ? Parity::kFlipped : Parity::kNormal;
+    r.identification_ms = NumberOr(j.at("identification_ms"), NAN);
     const json& id = j.at("identification");
     auto& out = r.identification;
     out.ok = id.at("ok").get<bool>();
@@ -179,7 +189,7 @@ calibrate::FrameReport FrameReportFromJson(const json& j, const std::string& sou
     out.residual_rms_px = NumberOr(id.at("residual_rms_px"), NAN);
     out.stars_detected = id.at("stars_detected").get<int>();
     for (const json& s : id.at("stars")) {
-      if (!s.is_array() || s.size() != 13) throw InputError(source, "star entry must have 13 values");
+      if (!s.is_array() || s.size() != 15) throw InputError(source, "star entry must have 15 values");
       identify::StarObservation o;
       o.detection_index = s[0].get<int>();
       o.measured_px = {s[1].get<double>(), s[2].get<double>()};
@@ -192,6 +202,7 @@ calibrate::FrameReport FrameReportFromJson(const json& j, const std::string& sou
       o.b_v = static_cast<float>(NumberOr(s[11], NAN));
       const std::string c = s[12].get<std::string>();
       o.spectral_class = c.empty() ? '?' : c[0];
+      o.predicted_px = {NumberOr(s[13], NAN), NumberOr(s[14], NAN)};
       out.stars.push_back(o);
     }
     return r;
@@ -241,6 +252,7 @@ std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manife
                                                             const IdentifyOptions& options, const ResumeCache& cache,
                                                             int batch_frames, int* reused, const Progress& progress) {
   if (batch_frames < 1) throw OptionsError("identify: resume batch must be >= 1 frame");
+  CheckDetectionOptionsApply(m, options);  // also when every frame comes from the cache
   const int n = static_cast<int>(m.frames.size());
   std::vector<calibrate::FrameReport> out(n);
   std::vector<int> todo;

@@ -237,6 +237,7 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
       p.ra_rad = h.InRange("ra_deg", -360, 720, " deg") * kDegToRad;
       p.dec_rad = h.Number("dec_deg") * kDegToRad;
       p.roll_rad = h.InRange("roll_deg", -360, 720, " deg", 0.0) * kDegToRad;
+      f.pointing_hint_has_roll = h.Has("roll_deg");
       if (std::abs(p.dec_rad) > kPi / 2) h.Fail("dec_deg", "outside [-90, 90]");
       f.pointing_hint = p;
     }
@@ -310,6 +311,7 @@ json ManifestToJson(const Manifest& m, const std::string& folder) {
       fj["pointing_hint"] = {{"ra_deg", f.pointing_hint->ra_rad * kRadToDeg},
                              {"dec_deg", f.pointing_hint->dec_rad * kRadToDeg},
                              {"roll_deg", f.pointing_hint->roll_rad * kRadToDeg}};
+    if (f.pointing_hint && !f.pointing_hint_has_roll) fj["pointing_hint"].erase("roll_deg");
     if (f.velocity_km_s && (!m.velocity_km_s || *f.velocity_km_s != *m.velocity_km_s))
       fj["velocity_km_s"] = {(*f.velocity_km_s)[0], (*f.velocity_km_s)[1], (*f.velocity_km_s)[2]};
     if (!f.image_path.empty()) fj["image"] = RelativeTo(f.image_path, folder);

@@ -47,6 +47,8 @@ struct FrameSpec {
   std::map<std::string, double> temperatures_c;   // sensor name -> temperature (C)
   std::optional<double> platform_angle_deg;       // commanded platform angle (deg)
   std::optional<Pointing> pointing_hint;          // approximate boresight and roll
+  // False when the hint gives no roll_deg (roll unknown: identification searches it; roll_rad 0).
+  bool pointing_hint_has_roll = true;
   std::optional<Eigen::Vector3d> velocity_km_s;   // spacecraft velocity, GCRS (km/s)
   std::string image_path;          // absolute path of the image, or empty
   std::string detections_path;     // absolute path of the detections CSV, or empty

@@ -1,0 +1,87 @@
+// Pointing hints (issue 16): roll optional, a failed or unverified hinted match falls back to
+// lost-in-space with the reason kept, and a hint far from the truth never gives a wrong attitude.
+// A simulated tetra3 series (truth attitudes) identified with hints rotated away from the truth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "starcal/core/error.h"
+#include "starcal/core/rotation.h"
+#include "starcal/core/units.h"
+#include "starcal/pipeline/identify_frames.h"
+#include "starcal/sim/simulator.h"
+
+namespace starcal::pipeline {
+namespace {
+
+struct HintCase {
+  const char* name;
+  double offset_deg;  // rotation of the hint away from the truth (about a random axis)
+  bool has_roll;
+  const char* identified_by;  // expected
+};
+
+TEST(PipelineHints, FarOrRolllessHintsFallBackToLostInSpaceAndNeverGiveAWrongAttitude) {
+  catalog::Catalog cat;
+  try {
+    cat = catalog::Catalog::Load(catalog::CatalogOptions());
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no default catalogue: " << e.what();
+  }
+  const std::string dir = std::string(STARCAL_BINARY_DIR) + "/test_pipeline_hints";
+  std::filesystem::remove_all(dir);
+  sim::SimulationOptions so = sim::SimulationOptions::Tetra3();
+  so.frames = 8;
+  so.rotation_step_deg = 40;
+  so.stars_per_frame = 60;
+  sim::SimulateSeries(so, cat, catalog::CatalogOptions(), dir);
+  const series::Manifest simulated = series::ReadManifest(dir + "/manifest.json");
+  const sim::Truth truth = sim::ReadTruth(dir + "/truth.json");
+  ASSERT_EQ(truth.cam_from_icrs.size(), simulated.frames.size());
+
+  const HintCase cases[] = {{"within 1 deg (the simulation's)", 1.0, true, "hint"},
+                            {"no roll_deg", 1.0, false, "lost_in_space"},
+                            {"10 deg off", 10.0, true, "lost_in_space"},
+                            {"30 deg off", 30.0, true, "lost_in_space"},
+                            {"90 deg off", 90.0, true, "lost_in_space"}};
+  std::mt19937 rng(16);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (const HintCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    series::Manifest m = simulated;
+    for (size_t i = 0; i < m.frames.size(); ++i) {
+      const Eigen::Vector3d axis = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+      const Eigen::Quaterniond hint =
+          QuaternionFromRotationVector(axis * c.offset_deg * kDegToRad) * truth.cam_from_icrs[i];
+      m.frames[i].pointing_hint = PointingFromCamFromIcrs(hint);
+      if (!c.has_roll) m.frames[i].pointing_hint->roll_rad = 0.0;
+      m.frames[i].pointing_hint_has_roll = c.has_roll;
+    }
+    const std::vector<calibrate::FrameReport> reports = IdentifyFrames(m, cat, IdentifyOptions());
+    int identified = 0;
+    double worst_arcsec = 0.0;
+    for (size_t i = 0; i < reports.size(); ++i) {
+      const calibrate::FrameReport& r = reports[i];
+      SCOPED_TRACE(r.frame_id + ": " + r.reason + " / " + r.hint_note);
+      if (r.status != "ok") continue;
+      ++identified;
+      const double error_arcsec = r.identification.cam_from_icrs.angularDistance(truth.cam_from_icrs[i]) * kRadToArcsec;
+      worst_arcsec = std::max(worst_arcsec, error_arcsec);
+      EXPECT_LT(error_arcsec, 60.0);  // a wrong attitude is degrees off
+      EXPECT_EQ(r.identified_by, c.identified_by);
+      EXPECT_LE(r.false_match_probability, 1e-9);
+      // The reason the hint was not used is kept; none when it was.
+      EXPECT_EQ(r.hint_note.empty(), std::string(c.identified_by) == "hint");
+      if (!c.has_roll) EXPECT_NE(r.hint_note.find("no roll_deg"), std::string::npos);
+    }
+    std::printf("hint %s: %d/%zu identified, worst attitude error %.1f\"; first note: %s\n", c.name, identified,
+                reports.size(), worst_arcsec, reports.front().hint_note.c_str());
+    EXPECT_EQ(identified, static_cast<int>(reports.size()));
+  }
+}
+
+}  // namespace
+}  // namespace starcal::pipeline
