@@ -4,12 +4,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -181,6 +183,39 @@ TEST_F(Cli, SimulateCalibrateAndMapAgreeWithTruth) {
   std::getline(lines, line);
   const double x = std::stod(line.substr(line.rfind(',', line.rfind(',') - 1) + 1));
   EXPECT_NEAR(x, 0.0, 1e-6);
+
+  // identify: one line per frame; frames.csv ends with the identification columns; stars.csv
+  // predicts every identified star (nominal camera with the identified f: within a few px of
+  // the measured centre, the simulation's distortion included).
+  const fs::path id = dir_ / "id";
+  o = RunStarcal("identify " + (sim / "manifest.json").string() + " --out " + id.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_NE(o.out.find("by hint, "), std::string::npos) << o.out;
+  std::ifstream frames_csv(id / "frames.csv");
+  std::getline(frames_csv, line);
+  const std::string tail = "status,reason,identified_by,identified_focal_length_mm,parity,false_match_probability,"
+                           "identification_ms,hint_note";
+  EXPECT_EQ(line.substr(line.size() - tail.size()), tail) << line;
+  auto fields = [](const std::string& row) {
+    std::vector<std::string> v;
+    std::stringstream ss(row);
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(cell);
+    return v;
+  };
+  std::ifstream stars_csv(id / "stars.csv");
+  std::getline(stars_csv, line);
+  ASSERT_EQ(line.rfind("frame_id,catalog_id,x_px,y_px,x_pred_px,y_pred_px,", 0), 0u) << line;
+  int rows = 0;
+  double worst_px = 0;
+  while (std::getline(stars_csv, line)) {
+    const auto v = fields(line);
+    ASSERT_GE(v.size(), 6u) << line;
+    ASSERT_FALSE(v[4].empty() || v[5].empty()) << line;
+    worst_px = std::max(worst_px, std::hypot(std::stod(v[2]) - std::stod(v[4]), std::stod(v[3]) - std::stod(v[5])));
+    ++rows;
+  }
+  EXPECT_GT(rows, 12 * 30);
+  EXPECT_LT(worst_px, 3.0);  // the guided match's final tolerance
 }
 
 TEST_F(Cli, MapAppliesTheCalibrationsPixelPhaseBothWays) {

@@ -112,7 +112,7 @@ TEST(LisPatternStars, RanksFlagsAndShapes) {
 // 20 random pointings of a dense random sky on the 1024 x 768, 35 mm camera, 10 % false stars,
 // 30 blobs brighter than every star: the star-ness ranking identifies every frame correctly;
 // brightest-first (the same detections without SNR, FWHM and flags) fills all 24 pattern slots
-// with blobs and identifies none.
+// with blobs and identifies none (checked on the first 4 frames).
 TEST(LisPatternStars, BrightBlobsDoNotTakeThePatternSlots) {
   const LisCamera camera = SmallCamera();
   const std::vector<catalog::CatalogStar> stars = RandomUniformSky(35000, 8.0, 7);
@@ -124,7 +124,7 @@ TEST(LisPatternStars, BrightBlobsDoNotTakeThePatternSlots) {
   FrameNoise noise;
   noise.max_magnitude = 8.0;
   int identified = 0, wrong = 0, identified_brightest_first = 0, wrong_brightest_first = 0;
-  const int frames = 20;
+  const int frames = 20, brightest_first_frames = 4;
   double worst_arcsec = 0.0;
   for (int f = 0; f < frames; ++f) {
     const Eigen::Quaterniond truth = RandomAttitude(&rng);
@@ -140,14 +140,17 @@ TEST(LisPatternStars, BrightBlobsDoNotTakeThePatternSlots) {
     } else {
       std::printf("frame %d: %s\n", f, r.reason.c_str());
     }
+    if (f >= brightest_first_frames) continue;  // each failure searches every pattern: a few suffice
     const LisResult b = IdentifyLostInSpace(FluxOnly(frame.detections), camera, db);
+    if (f == 0) std::printf("brightest first, frame 0: %s\n", b.reason.c_str());
     if (b.identified()) {
       ++identified_brightest_first;
       wrong_brightest_first += AttitudeErrorRad(b.cam_from_icrs, truth) * kRadToArcsec > 360.0;
     }
   }
   std::printf("star-ness ranking: %d/%d identified, %d wrong, worst attitude error %.1f\"; brightest first: %d/%d, %d wrong\n",
-              identified, frames, wrong, worst_arcsec, identified_brightest_first, frames, wrong_brightest_first);
+              identified, frames, wrong, worst_arcsec, identified_brightest_first, brightest_first_frames,
+              wrong_brightest_first);
   EXPECT_EQ(identified, frames);
   EXPECT_EQ(wrong, 0);
   EXPECT_EQ(identified_brightest_first, 0);
