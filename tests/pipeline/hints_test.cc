@@ -47,6 +47,9 @@ TEST(PipelineHints, FarOrRolllessHintsFallBackToLostInSpaceAndNeverGiveAWrongAtt
                             {"10 deg off", 10.0, true, "lost_in_space"},
                             {"30 deg off", 30.0, true, "lost_in_space"},
                             {"90 deg off", 90.0, true, "lost_in_space"}};
+  // The attitudes found from the simulation's hints: every other case must give the same (the
+  // nominal pinhole puts all of them ~170" from the truth, the true principal point's offset).
+  std::vector<Eigen::Quaterniond> reference;
   std::mt19937 rng(16);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (const HintCase& c : cases) {
@@ -61,8 +64,8 @@ TEST(PipelineHints, FarOrRolllessHintsFallBackToLostInSpaceAndNeverGiveAWrongAtt
       m.frames[i].pointing_hint_has_roll = c.has_roll;
     }
     const std::vector<calibrate::FrameReport> reports = IdentifyFrames(m, cat, IdentifyOptions());
-    int identified = 0;
-    double worst_arcsec = 0.0;
+    int identified = 0, not_verified = 0;
+    double worst_arcsec = 0.0, worst_vs_reference_arcsec = 0.0;
     for (size_t i = 0; i < reports.size(); ++i) {
       const calibrate::FrameReport& r = reports[i];
       SCOPED_TRACE(r.frame_id + ": " + r.reason + " / " + r.hint_note);
@@ -70,15 +73,25 @@ TEST(PipelineHints, FarOrRolllessHintsFallBackToLostInSpaceAndNeverGiveAWrongAtt
       ++identified;
       const double error_arcsec = r.identification.cam_from_icrs.angularDistance(truth.cam_from_icrs[i]) * kRadToArcsec;
       worst_arcsec = std::max(worst_arcsec, error_arcsec);
-      EXPECT_LT(error_arcsec, 60.0);  // a wrong attitude is degrees off
+      EXPECT_LT(error_arcsec, 600.0);  // a wrong attitude is degrees off
+      if (reference.size() < reports.size()) {
+        reference.push_back(r.identification.cam_from_icrs);
+      } else {
+        const double vs_reference_arcsec = r.identification.cam_from_icrs.angularDistance(reference[i]) * kRadToArcsec;
+        worst_vs_reference_arcsec = std::max(worst_vs_reference_arcsec, vs_reference_arcsec);
+        EXPECT_LT(vs_reference_arcsec, 5.0);
+      }
+      not_verified += r.hint_note.find("not verified") != std::string::npos;
       EXPECT_EQ(r.identified_by, c.identified_by);
       EXPECT_LE(r.false_match_probability, 1e-9);
       // The reason the hint was not used is kept; none when it was.
       EXPECT_EQ(r.hint_note.empty(), std::string(c.identified_by) == "hint");
       if (!c.has_roll) EXPECT_NE(r.hint_note.find("no roll_deg"), std::string::npos);
     }
-    std::printf("hint %s: %d/%zu identified, worst attitude error %.1f\"; first note: %s\n", c.name, identified,
-                reports.size(), worst_arcsec, reports.front().hint_note.c_str());
+    std::printf("hint %s: %d/%zu identified, worst attitude error %.1f\" (vs the simulation's hints %.2f\"), %d hinted "
+                "matches rejected by the verification; first note: %s\n",
+                c.name, identified, reports.size(), worst_arcsec, worst_vs_reference_arcsec, not_verified,
+                reports.front().hint_note.c_str());
     EXPECT_EQ(identified, static_cast<int>(reports.size()));
   }
 }
