@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <random>
 
 #include "starcal/core/error.h"
@@ -93,6 +94,50 @@ TEST(PipelineHints, FarOrRolllessHintsFallBackToLostInSpaceAndNeverGiveAWrongAtt
                 c.name, identified, reports.size(), worst_arcsec, worst_vs_reference_arcsec, not_verified,
                 reports.front().hint_note.c_str());
     EXPECT_EQ(identified, static_cast<int>(reports.size()));
+  }
+}
+
+}  // namespace
+}  // namespace starcal::pipeline
+
+namespace starcal::pipeline {
+namespace {
+
+// Detection options reach the detection of image frames (IdentifyOptions::detection), and are
+// refused where the frames are detections (detection does not run).
+TEST(PipelineDetectionOptions, ReachImageFramesAndAreRefusedOnDetections) {
+  catalog::Catalog cat;
+  try {
+    cat = catalog::Catalog::Load(catalog::CatalogOptions());
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no default catalogue: " << e.what();
+  }
+  const std::string dir = std::string(STARCAL_BINARY_DIR) + "/test_pipeline_detection_options";
+  std::filesystem::remove_all(dir);
+  sim::SimulationOptions so = sim::SimulationOptions::Tetra3();
+  so.frames = 2;
+  so.stars_per_frame = 60;
+  so.images.enabled = true;
+  sim::SimulateSeries(so, cat, catalog::CatalogOptions(), dir);
+  const series::Manifest m = series::ReadManifest(dir + "/manifest.json");
+  IdentifyOptions strict;
+  strict.detection.min_snr = 30.0;
+  strict.detection_options_given = {"--min-snr"};
+  const auto loose = IdentifyFrames(m, cat, IdentifyOptions());
+  const auto cut = IdentifyFrames(m, cat, strict);
+  for (size_t i = 0; i < loose.size(); ++i) {
+    EXPECT_EQ(cut[i].status, "ok") << cut[i].reason;
+    EXPECT_LT(cut[i].stars_detected, loose[i].stars_detected);
+    std::printf("frame %zu: %d detections at min_snr 6, %d at 30\n", i, loose[i].stars_detected, cut[i].stars_detected);
+  }
+  series::Manifest detections = m;
+  detections.frames[1].image_path.clear();
+  detections.frames[1].detections = std::make_shared<const std::vector<detect::Detection>>();
+  try {
+    IdentifyFrames(detections, cat, strict);
+    ADD_FAILURE() << "detection options on a detections frame were accepted";
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("--min-snr: frame " + m.frames[1].id), std::string::npos) << e.what();
   }
 }
 
