@@ -167,16 +167,16 @@ py::dict IdentificationToPython(const calibrate::FrameReport& r) {
   return d;
 }
 
-// A pointing hint: a dict {ra_deg, dec_deg, roll_deg} or a quaternion (w, x, y, z) cam_from_icrs.
+// A pointing hint: a dict {ra_deg, dec_deg[, roll_deg]} (no roll: searched) or a quaternion (w, x, y, z) cam_from_icrs.
 Pointing HintFromPython(const py::handle& hint) {
   if (py::isinstance<py::dict>(hint)) {
     const py::dict d = hint.cast<py::dict>();
-    for (const char* key : {"ra_deg", "dec_deg", "roll_deg"})
+    for (const char* key : {"ra_deg", "dec_deg"})
       if (!d.contains(key)) throw OptionsError(std::string("hint: no '") + key + "'");
     Pointing p;
     p.ra_rad = d["ra_deg"].cast<double>() * kDegToRad;
     p.dec_rad = d["dec_deg"].cast<double>() * kDegToRad;
-    p.roll_rad = d["roll_deg"].cast<double>() * kDegToRad;
+    p.roll_rad = d.contains("roll_deg") ? d["roll_deg"].cast<double>() * kDegToRad : 0.0;  // absent: searched
     if (!std::isfinite(p.ra_rad) || !std::isfinite(p.roll_rad) || !(std::abs(p.dec_rad) <= kPi / 2))
       throw OptionsError("hint: ra_deg, roll_deg must be finite and dec_deg in [-90, 90]");
     return p;
@@ -331,7 +331,8 @@ void BindPipeline(py::module_& m) {
         series::Manifest m = ManifestFromPython(manifest);
         if (!hint.is_none()) {
           const Pointing p = HintFromPython(hint);
-          for (auto& f : m.frames) f.pointing_hint = p;
+          const bool has_roll = !py::isinstance<py::dict>(hint) || hint.cast<py::dict>().contains("roll_deg");
+          for (auto& f : m.frames) f.pointing_hint = p, f.pointing_hint_has_roll = has_roll;
         }
         const std::shared_ptr<const catalog::Catalog> cat = CatalogFor(m, catalog);
         std::vector<calibrate::FrameReport> reports;

@@ -114,6 +114,12 @@ def test_identify_matches_the_cli(sim_series, catalog, tmp_path):
     assert 0 <= lis["false_match_probability"] < 1e-9  # the identifier's acceptance threshold
     angle = 2 * np.arccos(min(1.0, abs(np.dot(lis["cam_from_icrs"], q_cli))))
     assert np.degrees(angle) * 3600 < 1.0
+    # A hint without roll_deg: the roll is searched (by lost-in-space), the same attitude.
+    rollless = starcal.identify(dets, manifest["camera"], hint={k: hint[k] for k in ["ra_deg", "dec_deg"]},
+                                time_utc=frame["time_utc"], catalog=catalog)
+    assert rollless["identified_by"] == "lost_in_space" and "no roll_deg" in rollless["hint_note"]
+    angle = 2 * np.arccos(min(1.0, abs(np.dot(rollless["cam_from_icrs"], q_cli))))
+    assert np.degrees(angle) * 3600 < 1.0
 
 
 def test_run_writes_the_outputs(sim_series, catalog, tmp_path):
