@@ -7,7 +7,7 @@ endif()
 
 starcal_test(test_robust_cli
   SOURCES cli_robustness_test.cc cli_support.cc
-  DEPS nlohmann_json::nlohmann_json)
+  DEPS nlohmann_json::nlohmann_json starcal_core)
 target_compile_definitions(test_robust_cli PRIVATE
   STARCAL_DEFAULT_STELLARIUM_DIR="${STARCAL_STELLARIUM_DIR}")
 if(TARGET starcal)

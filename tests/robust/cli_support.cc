@@ -1,7 +1,5 @@
 #include "cli_support.h"
 
-#include "starcal/core/csv.h"
-
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -15,6 +13,8 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+
+#include "starcal/core/csv.h"
 
 namespace starcal::robust_testing {
 
