@@ -305,16 +305,18 @@ TEST_F(Hostile, AttitudeWithNoUsableFrameExits3) {
 }
 
 // The same from identify (one line), calibrate and run (each skipped frame's line before it):
-// exit 3 and nothing left in --out, not even run's resume cache.
+// exit 3 and nothing left in --out, not even run's resume cache. Not a hostile input: the
+// budget of a real identification (catalogue and pattern database), 60 s.
 TEST_F(Hostile, IdentifyCalibrateRunWithNoIdentifiableFrameExit3) {
-  const LimitedRun r = Starcal({"identify", Manifest(), "--out", "out", "--quiet"});
-  if (r.exit_code == 1 && r.err.find("catalog") != std::string::npos) GTEST_SKIP() << "no catalogue: " << r.err;
-  Expect(r, 3, {"m.json: no frame could be identified (1 frames; first: frame f1: unidentified"});
-  for (const char* command : {"calibrate", "run"}) {
-    const LimitedRun c = Starcal({command, Manifest(), "--out", "out", "--quiet"});
-    if (c.err.find("Plotly") != std::string::npos) continue;  // run without Plotly.js: refused before the work
-    EXPECT_EQ(c.exit_code, 3) << command << ": " << c.err;
-    EXPECT_NE(c.err.find("starcal: " + Path("m.json") + ": no frame could be identified"), std::string::npos) << c.err;
+  for (const char* command : {"identify", "calibrate", "run"}) {
+    const LimitedRun r = RunLimited({STARCAL_PROGRAM, command, Manifest(), "--out", "out", "--quiet"}, dir_, 60, kMemoryMib);
+    if (r.exit_code == 1 && r.err.find("catalog") != std::string::npos) GTEST_SKIP() << "no catalogue: " << r.err;
+    if (r.err.find("Plotly") != std::string::npos) continue;  // run without Plotly.js: refused before the work
+    EXPECT_EQ(r.exit_code, 3) << command << ": " << r.err;
+    const std::string last_line = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
+    EXPECT_EQ(last_line.rfind("starcal: " + Path("m.json") + ": no frame could be identified (1 frames; first: frame f1: unidentified", 0), 0u)
+        << command << ": " << r.err;
+    if (std::string(command) == "identify") EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(fs::exists(Path("out"))) << command << " left " << Path("out");
   }
 }
