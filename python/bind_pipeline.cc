@@ -132,9 +132,13 @@ py::dict IdentificationToPython(const calibrate::FrameReport& r) {
   d["status"] = r.status;
   d["reason"] = r.reason;
   d["stars_detected"] = r.stars_detected;
-  // Lost in space: the chance of an accidental pattern match; None when identified from a hint.
+  // The chance that the matches arose by accident (lost-in-space or verified hint); None when not identified.
   d["false_match_probability"] =
       std::isnan(r.false_match_probability) ? py::object(py::none()) : py::object(py::float_(r.false_match_probability));
+  d["identified_by"] = r.identified_by;  // "hint", "lost_in_space" or ""
+  d["hint_note"] = r.hint_note;          // why a given hint was not used ("" otherwise)
+  d["parity"] = ParityName(r.parity);
+  d["identification_ms"] = r.identification_ms;
   d["cam_from_icrs"] = QuaternionArray(id.cam_from_icrs);
   const Pointing p = PointingFromCamFromIcrs(id.cam_from_icrs);
   d["boresight_ra_deg"] = p.ra_rad * kRadToDeg;
@@ -163,16 +167,16 @@ py::dict IdentificationToPython(const calibrate::FrameReport& r) {
   return d;
 }
 
-// A pointing hint: a dict {ra_deg, dec_deg, roll_deg} or a quaternion (w, x, y, z) cam_from_icrs.
+// A pointing hint: a dict {ra_deg, dec_deg[, roll_deg]} (no roll: searched) or a quaternion (w, x, y, z) cam_from_icrs.
 Pointing HintFromPython(const py::handle& hint) {
   if (py::isinstance<py::dict>(hint)) {
     const py::dict d = hint.cast<py::dict>();
-    for (const char* key : {"ra_deg", "dec_deg", "roll_deg"})
+    for (const char* key : {"ra_deg", "dec_deg"})
       if (!d.contains(key)) throw OptionsError(std::string("hint: no '") + key + "'");
     Pointing p;
     p.ra_rad = d["ra_deg"].cast<double>() * kDegToRad;
     p.dec_rad = d["dec_deg"].cast<double>() * kDegToRad;
-    p.roll_rad = d["roll_deg"].cast<double>() * kDegToRad;
+    p.roll_rad = d.contains("roll_deg") ? d["roll_deg"].cast<double>() * kDegToRad : 0.0;  // absent: searched
     if (!std::isfinite(p.ra_rad) || !std::isfinite(p.roll_rad) || !(std::abs(p.dec_rad) <= kPi / 2))
       throw OptionsError("hint: ra_deg, roll_deg must be finite and dec_deg in [-90, 90]");
     return p;
@@ -325,7 +329,8 @@ void BindPipeline(py::module_& m) {
         series::Manifest m = ManifestFromPython(manifest);
         if (!hint.is_none()) {
           const Pointing p = HintFromPython(hint);
-          for (auto& f : m.frames) f.pointing_hint = p;
+          const bool has_roll = !py::isinstance<py::dict>(hint) || hint.cast<py::dict>().contains("roll_deg");
+          for (auto& f : m.frames) f.pointing_hint = p, f.pointing_hint_has_roll = has_roll;
         }
         const std::shared_ptr<const catalog::Catalog> cat = CatalogFor(m, catalog);
         std::vector<calibrate::FrameReport> reports;

@@ -306,6 +306,32 @@ TEST_F(Hostile, AttitudeWithNoUsableFrameExits3) {
   Expect(r, 3, {"m.json: no frame could be identified (1 frames; first: frame f1: unidentified"});
 }
 
+// The same from identify (one line), calibrate and run (each skipped frame's line before it):
+// exit 3 and nothing left in --out, not even run's resume cache. Not a hostile input: the
+// budget of a real identification (catalogue and pattern database), 60 s.
+TEST_F(Hostile, IdentifyCalibrateRunWithNoIdentifiableFrameExit3) {
+  for (const char* command : {"identify", "calibrate", "run"}) {
+    const LimitedRun r = RunLimited({STARCAL_PROGRAM, command, Manifest(), "--out", "out", "--quiet"}, dir_, 60, kMemoryMib);
+    if (r.exit_code == 1 && r.err.find("catalog") != std::string::npos) GTEST_SKIP() << "no catalogue: " << r.err;
+    if (r.err.find("Plotly") != std::string::npos) continue;  // run without Plotly.js: refused before the work
+    EXPECT_EQ(r.exit_code, 3) << command << ": " << r.err;
+    const std::string last_line = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
+    EXPECT_EQ(last_line.rfind("starcal: " + Path("m.json") + ": no frame could be identified (1 frames; first: frame f1: unidentified", 0), 0u)
+        << command << ": " << r.err;
+    if (std::string(command) == "identify") EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(Path("out"))) << command << " left " << Path("out");
+  }
+}
+
+// Detection options where no detection runs (the frames are detections CSVs): refused, exit 2.
+TEST_F(Hostile, DetectionOptionsOnDetectionsFramesAreRefused) {
+  for (const char* command : {"identify", "calibrate", "run"}) {
+    const LimitedRun r = Starcal({command, Manifest(), "--out", "out", "--threshold-sigma", "4", "--min-snr", "10"});
+    if (r.err.find("Plotly") != std::string::npos) continue;  // run without Plotly.js: refused before the work
+    Expect(r, 2, {"--threshold-sigma, --min-snr: frame f1 of ", "m.json gives detections, not an image, so detection does not run"});
+  }
+}
+
 TEST_F(Hostile, MapOnAFullStdoutFails) {
   Write("p.csv", "x_px,y_px\n1,2\n3,4\n");
   Expect(Starcal({"map", "--calibration", Calibration(), "--pixels", "p.csv"}, "/dev/full"), 1,
