@@ -246,7 +246,7 @@ std::unique_ptr<PyRun> RunPipeline(const py::handle& manifest, const std::string
   std::string why;
   if (!o.IsValid(&why)) throw OptionsError(why);
   const series::Manifest m = ManifestFromPython(manifest);
-  pipeline::MakeCalibrator(o.calibration, m, m.camera.focal_length_mm);  // refuses what the manifest rules out
+  pipeline::MakeCalibrator(o.calibration, m, series::StartingFocalLengthMm(m.camera));  // refuses what the manifest rules out
   const std::shared_ptr<const catalog::Catalog> cat = CatalogFor(m, catalog);
   auto out = std::make_unique<PyRun>();
   out->pixel_pitch_um = m.camera.pixel_pitch_um;

@@ -7,3 +7,11 @@ target_compile_definitions(bench_lost_in_space PRIVATE
   STARCAL_SHARED_DIR="${STARCAL_SHARED_DIR}" STARCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(bench_lost_in_space PRIVATE starcal_identify starcal_catalog ZLIB::ZLIB
   benchmark::benchmark_main)
+
+# Lost-in-space with no focal length over the scale-band databases: a timed program.
+add_executable(bench_lis_no_focal bench_lis_no_focal.cc
+  ${PROJECT_SOURCE_DIR}/tests/identify/lis_sky_helper.cc ${PROJECT_SOURCE_DIR}/tests/identify/lis_campaign.cc)
+target_include_directories(bench_lis_no_focal PRIVATE ${PROJECT_SOURCE_DIR}/tests/identify)
+target_compile_definitions(bench_lis_no_focal PRIVATE
+  STARCAL_SHARED_DIR="${STARCAL_SHARED_DIR}" STARCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_link_libraries(bench_lis_no_focal PRIVATE starcal_identify starcal_catalog ZLIB::ZLIB)

@@ -99,9 +99,9 @@ TEST_F(Cli, MalformedManifestsNameTheFileAndTheKey) {
   std::string m = Write("bad.json", "{ not json");
   ExpectCleanFailure(RunStarcal("calibrate " + m + " --out " + out.string()), "bad.json", out);
   // Missing key.
-  m = Write("m1.json", R"({"camera": {"width_px": 1024, "height_px": 768, "pixel_pitch_um": 6.9},
+  m = Write("m1.json", R"({"camera": {"width_px": 1024, "height_px": 768, "focal_length_mm": 35},
                           "frames": [{"id": "a", "time_utc": "2020-01-01T00:00:00Z", "detections": "d.csv"}]})");
-  ExpectCleanFailure(RunStarcal("calibrate " + m + " --out " + out.string()), "camera.focal_length_mm: missing", out);
+  ExpectCleanFailure(RunStarcal("calibrate " + m + " --out " + out.string()), "camera.pixel_pitch_um: missing", out);
   // Wrong type.
   m = Manifest(R"([{"id": "a", "time_utc": 5, "detections": "d.csv"}])");
   ExpectCleanFailure(RunStarcal("calibrate " + m + " --out " + out.string()), "frames[0].time_utc", out);

@@ -6,7 +6,7 @@ target_compile_definitions(lis_test_support PRIVATE STARCAL_SHARED_DIR="${STARCA
   STARCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 starcal_test(test_identify_lis
-  SOURCES lis_unit_test.cc lis_simulated_test.cc
+  SOURCES lis_unit_test.cc lis_simulated_test.cc lis_bands_test.cc
   DEPS lis_test_support)
 
 starcal_test(test_identify_lis_real

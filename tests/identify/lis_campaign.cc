@@ -19,15 +19,23 @@ double CampaignStats::PercentileMs(double q) const {
 CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const LisCamera& camera,
                           const PatternDatabase& db, const LisOptions& options, FrameNoise noise,
                           double max_focal_error, int frames, uint32_t seed) {
+  return RunCampaign(stars, camera, camera, {&db}, options, noise, max_focal_error, frames, seed,
+                     db.options().epoch_jyear);
+}
+
+CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const LisCamera& camera,
+                          const LisCamera& search_camera,
+                          const std::vector<const PatternDatabase*>& databases,
+                          const LisOptions& options, FrameNoise noise, double max_focal_error,
+                          int frames, uint32_t seed, double epoch_jyear) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   CampaignStats stats;
   for (int f = 0; f < frames; ++f) {
     noise.focal_error_fraction = max_focal_error * uniform(rng);
     const Eigen::Quaterniond truth = RandomAttitude(&rng);
-    const SimulatedFrame frame =
-        SimulateFrame(stars, camera, truth, noise, db.options().epoch_jyear, &rng);
-    const LisResult r = IdentifyLostInSpace(frame.detections, camera, db, options);
+    const SimulatedFrame frame = SimulateFrame(stars, camera, truth, noise, epoch_jyear, &rng);
+    const LisResult r = IdentifyLostInSpace(frame.detections, search_camera, databases, options);
     ++stats.frames;
     stats.times_ms.push_back(r.time_ms);
     if (!r.identified()) {

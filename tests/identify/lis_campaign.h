@@ -29,4 +29,13 @@ CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const 
                           const PatternDatabase& db, const LisOptions& options, FrameNoise noise,
                           double max_focal_error, int frames, uint32_t seed);
 
+// The same with frames simulated through `camera` (its nominal f, off by up to
+// +-max_focal_error) and identified with `search_camera` (e.g. a focal range and no nominal)
+// over `databases` (scale bands); star positions at epoch_jyear.
+CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const LisCamera& camera,
+                          const LisCamera& search_camera,
+                          const std::vector<const PatternDatabase*>& databases,
+                          const LisOptions& options, FrameNoise noise, double max_focal_error,
+                          int frames, uint32_t seed, double epoch_jyear);
+
 }  // namespace starcal::identify::testing

@@ -107,8 +107,8 @@ TEST(LisOptions, FocalRangeFromFieldOfView) {
   const double half_width_mm = 0.5 * 1024 * 6.9e-3;
   const double f_long = half_width_mm / std::tan(5.0 * kDegToRad);
   const double f_short = half_width_mm / std::tan(6.5 * kDegToRad);
-  EXPECT_NEAR(camera.focal_length_mm * (1 + camera.focal_tolerance), f_long, 1e-9);
-  EXPECT_NEAR(camera.focal_length_mm * (1 - camera.focal_tolerance), f_short, 1e-9);
+  EXPECT_NEAR(camera.MaxFocalMm(), f_long, 1e-9);
+  EXPECT_NEAR(camera.MinFocalMm(), f_short, 1e-9);
 }
 
 TEST(LisIdentify, RandomSkyFramesAreIdentifiedAndNeverWrong) {

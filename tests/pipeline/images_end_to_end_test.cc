@@ -124,7 +124,7 @@ SeriesAccuracy Calibrate(const std::string& manifest_path, const sim::Truth& tru
   const camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
   calibrate::JointOptions jo;
   jo.num_threads = 2;
-  const calibrate::CalibrationResult result = calibrate::CalibrateJoint(frames, sensor, m.camera.focal_length_mm, jo);
+  const calibrate::CalibrationResult result = calibrate::CalibrateJoint(frames, sensor, *m.camera.focal_length_mm, jo);
   std::vector<Eigen::Quaterniond> attitudes;
   double f_sum = 0;
   for (const auto& f : frames) {

@@ -151,7 +151,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   if (full_run) report::FindPlotlyJs("");  // report.html needs Plotly.js: checked before the work
   const pipeline::RunOptions options = MakeRunOptions(a, full_run);
   const series::Manifest m = ReadManifestForCommand(a.manifest);
-  pipeline::MakeCalibrator(options.calibration, m, m.camera.focal_length_mm);  // refuses what the manifest rules out
+  pipeline::MakeCalibrator(options.calibration, m, series::StartingFocalLengthMm(m.camera));  // refuses what the manifest rules out
   const std::optional<sim::Truth> truth = a.truth.empty() ? std::nullopt : std::optional(sim::ReadTruth(a.truth));
   const catalog::Catalog cat = LoadCatalogFor(m, a.id.quiet);
   ProgressPrinter progress("identify", a.id.quiet);
@@ -180,6 +180,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
     std::fprintf(stderr, "analyses skipped: they need --distortion-degree >= 1\n");
   const pipeline::RunResult run = pipeline::Run(options, m, cat, hooks);
   for (const auto& w : run.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const auto& note : run.notes) std::printf("%s\n", note.c_str());
   const calibrate::CalibrationResult& result = run.calibration;
   const std::vector<calibrate::CalibrationFrame>& frames = run.frames;
   const std::vector<calibrate::FrameReport>& reports = run.reports;

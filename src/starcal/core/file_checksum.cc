@@ -18,6 +18,11 @@
 
 namespace starcal {
 
+std::string BytesChecksum(const std::string& bytes) {
+  return fmt::format("xxh3_64:{:016x}",
+                     static_cast<unsigned long long>(XXH3_64bits(bytes.data(), bytes.size())));
+}
+
 std::string FileChecksum(const std::string& path) {
   CheckInputFile(path);  // regular files only: a FIFO or /dev/zero would never end
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);

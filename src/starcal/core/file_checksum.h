@@ -11,6 +11,9 @@ namespace starcal {
 // when the file cannot be opened or read.
 std::string FileChecksum(const std::string& path);
 
+// "xxh3_64:<16 hex>" of a byte string (cache keys and cache payload checks).
+std::string BytesChecksum(const std::string& bytes);
+
 // FileChecksum of every path, hashed on `num_threads` threads (0 = all cores); results in the
 // order of `paths`. Throws the error of the first unreadable path (in input order), or with
 // throw_on_error = false gives "" for each unreadable path.

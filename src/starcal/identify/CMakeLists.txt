@@ -6,6 +6,7 @@ set(_identify_lis_sources
   pattern_database_io.cc
   lis_verify.cc
   lost_in_space.cc
+  pattern_bands.cc
 )
 set(_identify_guided_sources
   guided_match.cc

@@ -1,7 +1,8 @@
 #pragma once
 // Lost-in-space star identification: no attitude prior. Detections + a nominal pinhole camera
-// (principal point at the sensor centre, focal length known to +-focal_tolerance) + a
-// PatternDatabase -> attitude cam_from_icrs, fitted focal length, parity and matched stars,
+// (principal point at the sensor centre, focal length in a range: nominal +-focal_tolerance or
+// [focal_min_mm, focal_max_mm]) + one PatternDatabase or a ladder of them by scale band
+// (pattern_bands.h) -> attitude cam_from_icrs, fitted focal length, parity and matched stars,
 // accepted only when the false-match probability is below a threshold.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -23,14 +24,20 @@ struct LisCamera {
   int width_px = 0;                 // sensor width (px)
   int height_px = 0;                // sensor height (px)
   double pixel_pitch_um = 0.0;      // pixel pitch (um)
-  double focal_length_mm = 0.0;     // nominal focal length (mm)
+  double focal_length_mm = 0.0;     // nominal focal length (mm); 0 with an explicit range
   double focal_tolerance = 0.10;    // relative: f is searched in nominal * (1 +- tolerance)
+  double focal_min_mm = 0.0;        // with focal_max_mm > 0: the range searched (mm), used
+  double focal_max_mm = 0.0;        //   instead of nominal +- tolerance
   Parity parity = Parity::kAuto;
   // True if usable; otherwise false with a one-line reason in *error.
   bool IsValid(std::string* error) const;
+  // Focal lengths searched (mm): [focal_min_mm, focal_max_mm] when given, else
+  // focal_length_mm * (1 -+ focal_tolerance).
+  double MinFocalMm() const;
+  double MaxFocalMm() const;
 };
 
-// Sets focal_length_mm/focal_tolerance of `camera` to cover a horizontal field of view range
+// Sets focal_min_mm/focal_max_mm of `camera` to cover a horizontal field of view range
 // (degrees, full angle across width_px).
 void SetFocalRangeFromHorizontalFov(double min_fov_deg, double max_fov_deg, LisCamera* camera);
 
@@ -45,7 +52,13 @@ struct LisOptions {
   int min_matches = 8;                 // fewest matched stars accepted
   double max_false_match_probability = 1e-9;  // accept only below this (after multiplying by
                                               // the number of hypotheses tried)
-  double time_limit_ms = 2000.0;       // give up after this much wall time (ms)
+  // Search budget, counted (not timed: the result does not depend on the machine's load or
+  // the thread count). A lookup is one image pattern looked up at one trial scale.
+  int max_lookups = 60000;             // give up after this many lookups
+  int max_hypotheses = 3000;           // give up after this many verified hypotheses
+  // Largest edge-ratio error (gnomonic, pinhole) tolerated from computing image patterns at a
+  // trial focal length rather than the true one; sets the spacing of the trial scales.
+  double scale_step_ratio_error = 0.003;
   // True if usable; otherwise false with a one-line reason in *error.
   bool IsValid(std::string* error) const;
 };
@@ -54,7 +67,7 @@ enum class LisStatus {
   kIdentified,        // attitude found and verified
   kTooFewDetections,  // fewer than 4 usable detections
   kNoMatch,           // every pattern tried, none verified
-  kTimeLimit,         // time_limit_ms reached before a verified match
+  kBudgetExhausted,   // max_lookups or max_hypotheses reached before a verified match
 };
 const char* LisStatusName(LisStatus status);
 
@@ -78,8 +91,9 @@ struct LisResult {
   double residual_rms_px = 0.0;          // RMS of the match residuals (px)
   double match_radius_px = 0.0;          // radius used for the final matching (px)
   int patterns_tried = 0;                // image patterns looked up
+  int lookups = 0;                       // image pattern x trial scale lookups (the budget)
   int hypotheses_tried = 0;              // catalogue patterns verified
-  double time_ms = 0.0;                  // wall time spent (ms)
+  double time_ms = 0.0;                  // wall time spent (ms), for reports only
   bool identified() const { return status == LisStatus::kIdentified; }
 };
 
@@ -87,6 +101,16 @@ struct LisResult {
 // other failure is reported in the result (status + reason), never as a wrong attitude.
 LisResult IdentifyLostInSpace(const std::vector<detect::Detection>& detections,
                               const LisCamera& camera, const PatternDatabase& database,
+                              const LisOptions& options = LisOptions());
+
+// The same over several databases by scale band (ascending pattern_fov_deg, see
+// pattern_bands.h): database k serves the focal lengths at which the sensor's short side spans
+// between its pattern field and that of database k+1; every image pattern is looked up in the
+// bands of all the trial scales before the next one (brightest patterns first, whatever the
+// scale). One database serves the whole camera range.
+LisResult IdentifyLostInSpace(const std::vector<detect::Detection>& detections,
+                              const LisCamera& camera,
+                              const std::vector<const PatternDatabase*>& databases,
                               const LisOptions& options = LisOptions());
 
 }  // namespace starcal::identify

@@ -1,17 +1,20 @@
 // Binary cache file of a PatternDatabase (little-endian host layout; the file is a cache,
-// rebuilt by `starcal catalog build`, not an exchange format).
+// rebuilt by `starcal catalog build`, not an exchange format). The file ends with the XXH3
+// checksum of everything before it ("xxh3_64:<16 hex>"): a damaged file is refused.
 #include <cstring>
 #include <type_traits>
 
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/file_checksum.h"
 #include "starcal/identify/pattern_database.h"
 
 namespace starcal::identify {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'C', 'L', 'I', 'S', 'D', 'B', '1'};
-constexpr uint32_t kFormatVersion = 1;
+constexpr uint32_t kFormatVersion = 2;
+constexpr size_t kChecksumChars = 24;  // "xxh3_64:" + 16 hex
 
 template <typename T>
 void Put(std::string* out, const T& value) {
@@ -74,19 +77,31 @@ void PatternDatabase::Save(const std::string& path) const {
     Put(&out, p.max_edge_rad);
     Put(&out, p.key);
   }
+  out += BytesChecksum(out);
   WriteFileAtomic(path, out);
 }
 
 PatternDatabase PatternDatabase::Load(const std::string& path) {
-  const std::string bytes = ReadFile(path);
+  std::string bytes = ReadFile(path);
   if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
     throw InputError(path, "not a starcal pattern database (bad magic)");
+  if (bytes.size() < sizeof(kMagic) + sizeof(uint32_t) + kChecksumChars)
+    throw InputError(path, "truncated pattern database");
+  {
+    uint32_t version = 0;
+    std::memcpy(&version, bytes.data() + sizeof(kMagic), sizeof(version));
+    if (version != kFormatVersion)
+      throw InputError(path, "pattern database format version " + std::to_string(version) +
+                                 ", expected " + std::to_string(kFormatVersion) +
+                                 " (rebuild with starcal catalog build)");
+  }
+  const std::string stored = bytes.substr(bytes.size() - kChecksumChars);
+  bytes.resize(bytes.size() - kChecksumChars);
+  if (stored != BytesChecksum(bytes))
+    throw InputError(path, "pattern database checksum mismatch (damaged file)");
   Reader in(path, bytes);
   for (size_t i = 0; i < sizeof(kMagic); ++i) in.Get<char>();
-  const uint32_t version = in.Get<uint32_t>();
-  if (version != kFormatVersion)
-    throw InputError(path, "pattern database format version " + std::to_string(version) +
-                               ", expected " + std::to_string(kFormatVersion));
+  in.Get<uint32_t>();  // version, checked above
   PatternDatabase db;
   PatternDatabaseOptions& o = db.options_;
   o.pattern_fov_deg = in.Get<double>();

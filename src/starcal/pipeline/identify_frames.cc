@@ -1,6 +1,7 @@
 #include "starcal/pipeline/identify_frames.h"
 
 #include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include "starcal/identify/lost_in_space.h"
 #include "starcal/identify/pattern_database.h"
 #include "starcal/image/image_io.h"
+#include "starcal/pipeline/pattern_databases.h"
 #include "starcal/series/detections_csv.h"
 
 namespace starcal::pipeline {
@@ -34,7 +36,7 @@ bool IdentifyOptions::IsValid(std::string* error) const {
 
 camera::CameraModel NominalCamera(const series::Manifest& m) {
   camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
-  return camera::CameraModel::Pinhole(sensor, m.camera.focal_length_mm, Eigen::Vector2d::Zero());
+  return camera::CameraModel::Pinhole(sensor, series::StartingFocalLengthMm(m.camera), Eigen::Vector2d::Zero());
 }
 
 catalog::CatalogOptions CatalogOptionsFor(const series::Manifest& m) {
@@ -60,20 +62,9 @@ std::string ManifestPatternDatabasePath(const series::Manifest& m) {
 
 namespace {
 
-// Loads a saved pattern database and checks it suits the manifest's camera.
-identify::PatternDatabase LoadPatternDatabaseFor(const std::string& path, const series::Manifest& m,
-                                                 const identify::PatternDatabaseOptions& wanted) {
-  identify::PatternDatabase db = identify::PatternDatabase::Load(path);
-  const double have = db.options().pattern_fov_deg, need = wanted.pattern_fov_deg;
-  if (have < need * 0.8 || have > need * 1.25)
-    throw InputError(path, fmt::format("built for a pattern field of {:.3f} deg; the camera of {} needs {:.3f} deg "
-                                       "(rebuild with starcal catalog build)", have, m.path, need));
-  return db;
-}
-
 calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::FrameSpec& f,
                                    const catalog::Catalog& cat, const camera::CameraModel& cam_in,
-                                   const identify::PatternDatabase* database,
+                                   const std::vector<const identify::PatternDatabase*>& databases,
                                    const IdentifyOptions& opt) {
   camera::CameraModel cam = cam_in;
   calibrate::FrameReport r;
@@ -120,13 +111,8 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     hint = CamFromIcrsFromPointing(*f.pointing_hint);
   } else {
     // Lost in space: pattern identification, then the guided match refines from its answer.
-    identify::LisCamera lc;
-    lc.width_px = m.camera.width_px;
-    lc.height_px = m.camera.height_px;
-    lc.pixel_pitch_um = m.camera.pixel_pitch_um;
-    lc.focal_length_mm = m.camera.focal_length_mm;
-    lc.parity = m.camera.parity;
-    const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, *database);
+    const identify::LisCamera lc = LisCameraFor(m);
+    const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, databases);
     if (!lis.identified()) {
       r.status = "unidentified";
       r.reason = "lost-in-space: " + lis.reason;
@@ -145,7 +131,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
   }
   const astrometry::ApparentPlaces places(f.time, m.site, f.velocity_km_s, opt.physics);
   const double half_diag = std::atan(std::hypot(m.camera.width_px, m.camera.height_px) * 0.5 *
-                                     m.camera.pixel_pitch_um * 1e-3 / (m.camera.focal_length_mm * 0.85));
+                                     m.camera.pixel_pitch_um * 1e-3 / (m.camera.focal_length_mm.value_or(cam.focal_length_mm) * 0.85));
   const Eigen::Vector3d boresight = hint.inverse() * Eigen::Vector3d::UnitZ();
   const auto idx = cat.QueryCone(boresight, half_diag + opt.guided.max_pointing_error_deg * kDegToRad * 1.5);
   std::vector<identify::CandidateStar> cands;
@@ -184,19 +170,20 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
   if (!opt.IsValid(&why)) throw OptionsError("identify: " + why);
   const camera::CameraModel cam = opt.camera ? *opt.camera : NominalCamera(m);
   const int n = static_cast<int>(m.frames.size());
-  // A pattern database only when some frame has no pointing hint.
-  std::unique_ptr<identify::PatternDatabase> database;
+  // With no nominal focal length a pointing hint cannot be matched (the guided match needs f):
+  // such frames are identified lost-in-space, which finds f (docs/identification.md).
+  const bool hints_usable = m.camera.focal_length_mm.has_value();
+  // Pattern databases only when some frame is identified lost-in-space.
+  LisDatabases databases;
   for (const auto& f : m.frames)
-    if (!f.pointing_hint) {
-      identify::PatternDatabaseOptions dbo = identify::PatternDatabaseOptionsForCamera(
-          m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um, m.camera.focal_length_mm, 0.1);
-      dbo.epoch_jyear = astrometry::JulianYearTT(f.time);
+    if (!f.pointing_hint || !hints_usable) {
       const std::string db_path =
           opt.pattern_database_path.empty() ? ManifestPatternDatabasePath(m) : opt.pattern_database_path;
-      database = std::make_unique<identify::PatternDatabase>(
-          db_path.empty() ? identify::BuildPatternDatabase(cat.stars(), dbo) : LoadPatternDatabaseFor(db_path, m, dbo));
+      databases = PatternDatabasesFor(m, cat, astrometry::JulianYearTT(f.time), db_path);
+      for (const std::string& w : databases.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
       break;
     }
+  const std::vector<const identify::PatternDatabase*> database_view = databases.View();
   std::vector<calibrate::FrameReport> out(n);
   std::atomic<int> next{0}, done{0};
   std::mutex progress_mutex;
@@ -205,7 +192,13 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
   auto worker = [&]() {
     for (int i = next++; i < n; i = next++) {
       try {
-        out[i] = IdentifyOne(m, m.frames[i], cat, cam, database.get(), opt);
+        if (hints_usable || !m.frames[i].pointing_hint) {
+          out[i] = IdentifyOne(m, m.frames[i], cat, cam, database_view, opt);
+        } else {
+          series::FrameSpec lost = m.frames[i];
+          lost.pointing_hint.reset();
+          out[i] = IdentifyOne(m, lost, cat, cam, database_view, opt);
+        }
       } catch (...) {
         std::lock_guard<std::mutex> lock(failure_mutex);
         if (!failure) failure = std::current_exception();

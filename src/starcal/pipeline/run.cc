@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "starcal/analysis/field_fill.h"
 #include "starcal/astrometry/utc_time.h"
 #include "starcal/calibrate/joint_calibration.h"
@@ -194,7 +196,14 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
                    : IdentifyFrames(manifest, catalog, options.identify, hooks.identify_progress);
   if (hooks.on_identified) hooks.on_identified(identified);
   out.frames = CalibrationFrames(identified, &out.frame_of_report);
-  out.focal_start_mm = MeanIdentifiedFocalLengthMm(identified, manifest.camera.focal_length_mm);
+  out.focal_start_mm = MeanIdentifiedFocalLengthMm(identified, series::StartingFocalLengthMm(manifest.camera));
+  if (!manifest.camera.focal_length_mm) {
+    int n_identified = 0;
+    for (const auto& r : identified) n_identified += r.status == "ok" && r.identification.ok;
+    out.notes.push_back(n_identified ? fmt::format("focal length {:.2f} mm identified in {} frames",
+                                                   out.focal_start_mm, n_identified)
+                                     : "focal length not identified: no frame identified");
+  }
   auto selection = std::make_shared<std::optional<calibrate::ModelSelection>>();
   const Calibrator calibrator = MakeCalibrator(options.calibration, manifest, out.focal_start_mm, selection);
   const auto begin_step = [&](const std::string& step) {

@@ -106,6 +106,9 @@ struct RunResult {
   std::optional<calibrate::ModelSelection> model_selection;
   int distortion_degree = 0;                        // the degree calibrated (chosen or given)
   std::vector<std::string> warnings;                // what was skipped or held, one line each
+  // What identification found that the manifest did not give, one line each (e.g. "focal
+  // length 25.03 mm identified in 8 frames" when camera.focal_length_mm is absent).
+  std::vector<std::string> notes;
 
   // calibration.json (SPEC section 5): the calibration with the analyses' temperature and
   // colour models, and `provenance`.

@@ -35,10 +35,10 @@ bool PlanOptions::IsValid(std::string* error) const {
 }
 
 camera::CameraModel NominalCamera(const series::Manifest& m) {
-  if (!(m.camera.focal_length_mm > 0))
+  if (!m.camera.focal_length_mm)
     throw InputError(m.path, "camera.focal_length_mm: a plan needs the nominal focal length");
   const camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
-  return camera::CameraModel::Pinhole(sensor, m.camera.focal_length_mm, Eigen::Vector2d::Zero());
+  return camera::CameraModel::Pinhole(sensor, *m.camera.focal_length_mm, Eigen::Vector2d::Zero());
 }
 
 std::vector<calibrate::CalibrationFrame> PredictFrames(const series::Manifest& m, const catalog::Catalog& cat,

@@ -125,6 +125,20 @@ Parity ParseParity(const Node& n, const std::string& key) {
 
 }  // namespace
 
+std::pair<double, double> FocalSearchRangeMm(const CameraSpec& camera) {
+  if (camera.focal_length_mm) return {*camera.focal_length_mm * 0.9, *camera.focal_length_mm * 1.1};
+  if (camera.focal_length_range_mm) return *camera.focal_length_range_mm;
+  const double half_width_mm = 0.5 * camera.width_px * camera.pixel_pitch_um * 1e-3;
+  return {half_width_mm / std::tan(0.5 * kSearchMaxFovDeg * kDegToRad),
+          half_width_mm / std::tan(0.5 * kSearchMinFovDeg * kDegToRad)};
+}
+
+double StartingFocalLengthMm(const CameraSpec& camera) {
+  if (camera.focal_length_mm) return *camera.focal_length_mm;
+  const auto [lo, hi] = FocalSearchRangeMm(camera);
+  return std::sqrt(lo * hi);
+}
+
 Manifest ParseManifest(const std::string& text, const std::string& source,
                        const std::string& folder, const ManifestOptions& options) {
   json root;
@@ -149,14 +163,27 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
   m.camera.height_px = cam.PositiveInt("height_px");
   m.camera.pixel_pitch_um = cam.Positive("pixel_pitch_um");
   if (m.camera.pixel_pitch_um > 1000) cam.Fail("pixel_pitch_um", fmt::format("{} um is not a pixel pitch (over 1 mm)", m.camera.pixel_pitch_um));
-  // SPEC keys this version does not implement yet: refused rather than ignored.
   if (cam.Has("focal_length_range_mm") && cam.Has("focal_length_mm"))
     cam.Fail("focal_length_range_mm", "conflicts with 'focal_length_mm' (give one of them)");
-  for (const char* key : {"focal_length_range_mm", "bad_pixel_mask"})
-    if (cam.Has(key)) cam.Fail(key, "is not supported by this version of starcal yet");
-  m.camera.focal_length_mm = cam.Positive("focal_length_mm");
-  if (m.camera.focal_length_mm > 100000)  // a 100 m focal length is no star camera
-    cam.Fail("focal_length_mm", fmt::format("{} mm is outside (0, 100000] mm", m.camera.focal_length_mm));
+  // SPEC keys this version does not implement yet: refused rather than ignored.
+  if (cam.Has("bad_pixel_mask")) cam.Fail("bad_pixel_mask", "is not supported by this version of starcal yet");
+  auto check_focal = [&](const char* key, double f_mm) {
+    if (!(f_mm > 0 && f_mm <= 100000))  // a 100 m focal length is no star camera
+      cam.Fail(key, fmt::format("{} mm is outside (0, 100000] mm", f_mm));
+  };
+  if (cam.Has("focal_length_mm")) {
+    m.camera.focal_length_mm = cam.Positive("focal_length_mm");
+    check_focal("focal_length_mm", *m.camera.focal_length_mm);
+  } else if (cam.Has("focal_length_range_mm")) {
+    const json& v = cam.Get("focal_length_range_mm");
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+      cam.Fail("focal_length_range_mm", "must be an array of 2 numbers [min, max] (mm)");
+    const double lo = v[0].get<double>(), hi = v[1].get<double>();
+    check_focal("focal_length_range_mm", lo);
+    check_focal("focal_length_range_mm", hi);
+    if (!(lo < hi)) cam.Fail("focal_length_range_mm", fmt::format("min {} mm must be below max {} mm", lo, hi));
+    m.camera.focal_length_range_mm = std::make_pair(lo, hi);
+  }
   m.camera.parity = ParseParity(cam, "parity");
 
   if (top.Has("site")) {
@@ -285,8 +312,11 @@ json ManifestToJson(const Manifest& m, const std::string& folder) {
   j["camera"] = {{"width_px", m.camera.width_px},
                  {"height_px", m.camera.height_px},
                  {"pixel_pitch_um", m.camera.pixel_pitch_um},
-                 {"focal_length_mm", m.camera.focal_length_mm},
                  {"parity", ParityName(m.camera.parity)}};
+  if (m.camera.focal_length_mm) j["camera"]["focal_length_mm"] = *m.camera.focal_length_mm;
+  if (m.camera.focal_length_range_mm)
+    j["camera"]["focal_length_range_mm"] = {m.camera.focal_length_range_mm->first,
+                                            m.camera.focal_length_range_mm->second};
   if (m.site) {
     const auto& s = *m.site;
     j["site"] = {{"latitude_deg", s.latitude_deg},   {"longitude_deg", s.longitude_deg},

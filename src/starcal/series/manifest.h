@@ -26,9 +26,26 @@ struct CameraSpec {
   int width_px = 0;                // sensor width (px)
   int height_px = 0;               // sensor height (px)
   double pixel_pitch_um = 0.0;     // pixel pitch (um)
-  double focal_length_mm = 0.0;    // nominal focal length (mm), a starting point (+-10%)
+  // Nominal focal length (mm), a starting point (identification searches +-10 % around it);
+  // absent when the manifest gives none or only a range (SPEC section 4).
+  std::optional<double> focal_length_mm;
+  // focal_length_range_mm [min, max] (mm): identification searches this range.
+  std::optional<std::pair<double, double>> focal_length_range_mm;
   Parity parity = Parity::kAuto;
 };
+
+// Fields of view (deg, full angle across the sensor width) identification searches when the
+// manifest gives neither focal_length_mm nor focal_length_range_mm (SPEC section 4).
+constexpr double kSearchMinFovDeg = 2.0;
+constexpr double kSearchMaxFovDeg = 60.0;
+
+// The focal lengths (mm) identification searches for `camera`: nominal +-10 % when given, the
+// range when given, else the focal lengths of a kSearchMinFovDeg..kSearchMaxFovDeg field.
+std::pair<double, double> FocalSearchRangeMm(const CameraSpec& camera);
+
+// The focal length (mm) to start from before identification: the nominal, else the
+// geometric middle of FocalSearchRangeMm.
+double StartingFocalLengthMm(const CameraSpec& camera);
 
 // Which catalogue to read (resolved path; empty = the Stellarium default).
 struct CatalogSpec {

@@ -1,0 +1,121 @@
+// Lost-in-space with no focal length (issue 16): three simulated cameras of ~5, 12 and 40 deg
+// horizontal field, identified with the focal range of a 2..60 deg field over the scale-band
+// databases (identify/pattern_bands.h). Prints, per camera: identified fraction, wrong answers
+// (boresight against the simulation truth), median / p99 / max time per frame, lookups and
+// hypotheses; and the band databases' build time, size and the process's peak memory.
+// A timed program (not Google Benchmark: one pass over many frames is the measurement).
+//   bench_lis_no_focal [frames per camera = 1000] [seed = 16]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "lis_campaign.h"
+#include "starcal/core/units.h"
+#include "starcal/identify/pattern_bands.h"
+
+namespace starcal::identify::testing {
+namespace {
+
+struct BenchCamera {
+  const char* name;
+  LisCamera camera;           // true geometry (nominal f = truth)
+  double faintest_imaged;     // V of the faintest star detected
+};
+
+LisCamera Camera(int width, int height, double pitch_um, double focal_mm) {
+  LisCamera c;
+  c.width_px = width;
+  c.height_px = height;
+  c.pixel_pitch_um = pitch_um;
+  c.focal_length_mm = focal_mm;
+  return c;
+}
+
+double HorizontalFovDeg(const LisCamera& c) {
+  return 2.0 * std::atan(0.5 * c.width_px * c.pixel_pitch_um * 1e-3 / c.focal_length_mm) * kRadToDeg;
+}
+
+long PeakRssKb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6);
+  return -1;
+}
+
+int Main(int argc, char** argv) {
+  const int frames = argc > 1 ? std::atoi(argv[1]) : 1000;
+  const uint32_t seed = argc > 2 ? static_cast<uint32_t>(std::atoi(argv[2])) : 16u;
+  const std::vector<catalog::CatalogStar> catalogue = StellariumStars(9.0, false);  // the pipeline's default
+  const std::vector<catalog::CatalogStar> sky = StellariumStars(9.0, true);         // + non-HIP, multiples
+  if (catalogue.empty()) {
+    std::printf("Stellarium star files absent\n");
+    return 0;
+  }
+  std::printf("catalogue: %zu HIP stars (V <= 9), sky: %zu records; peak RSS %.0f MB\n",
+              catalogue.size(), sky.size(), PeakRssKb() / 1024.0);
+  const double epoch = 2025.0;
+
+  LisCamera search = Camera(0, 0, 0, 0);  // set per camera (sensor) below
+  const BenchCamera cameras[] = {
+      {"5 deg: 2048x1536, 5.5 um, 129 mm", Camera(2048, 1536, 5.5, 129.0), 9.0},
+      {"12 deg: 1024x768, 6.9 um, 33.6 mm", Camera(1024, 768, 6.9, 33.6), 8.0},
+      {"40 deg: 1280x960, 4.8 um, 8.44 mm", Camera(1280, 960, 4.8, 8.44), 6.5},
+  };
+  PatternBandOptions band_options;
+  band_options.epoch_jyear = epoch;
+  for (const BenchCamera& bc : cameras) {
+    search = bc.camera;
+    search.focal_length_mm = 0.0;
+    SetFocalRangeFromHorizontalFov(2.0, 60.0, &search);
+    const double half_short_mm = 0.5 * std::min(search.width_px, search.height_px) * search.pixel_pitch_um * 1e-3;
+    const double min_fov = 2.0 * std::atan(half_short_mm / search.focal_max_mm) * kRadToDeg;
+    const double max_fov = 2.0 * std::atan(half_short_mm / search.focal_min_mm) * kRadToDeg;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<PatternDatabase> bands;
+    size_t patterns = 0, file_bytes = 0;
+    for (const PatternDatabaseOptions& o : PatternBandLadder(catalogue, min_fov, max_fov, band_options))
+      bands.push_back(BuildPatternDatabase(catalogue, o));
+    const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<const PatternDatabase*> view;
+    std::printf("\n%s (%.1f deg wide); search f %.2f..%.1f mm (2..60 deg), %zu bands built in %.1f s\n",
+                bc.name, HorizontalFovDeg(bc.camera), search.focal_min_mm, search.focal_max_mm,
+                bands.size(), build_s);
+    for (const PatternDatabase& db : bands) {
+      view.push_back(&db);
+      const std::string path = std::string(STARCAL_BINARY_DIR) + "/bench_lis_band.lisdb";
+      db.Save(path);
+      std::ifstream file(path, std::ios::binary | std::ios::ate);
+      file_bytes += static_cast<size_t>(file.tellg());
+      patterns += db.patterns().size();
+      std::printf("  band %6.2f deg: V <= %.2f, %7zu stars, %8zu patterns, %.1f MB\n",
+                  db.options().pattern_fov_deg, db.options().max_magnitude, db.stars().size(),
+                  db.patterns().size(), static_cast<double>(file.tellg()) / 1e6);
+    }
+    std::printf("  total %zu patterns, %.1f MB on disk; peak RSS %.0f MB\n", patterns, file_bytes / 1e6,
+                PeakRssKb() / 1024.0);
+    FrameNoise noise;
+    noise.max_magnitude = bc.faintest_imaged;
+    noise.false_fraction = 0.10;
+    const CampaignStats s =
+        RunCampaign(sky, bc.camera, search, view, LisOptions(), noise, 0.0, frames, seed, epoch);
+    std::vector<double> t = s.times_ms;
+    std::sort(t.begin(), t.end());
+    std::printf("  %d frames: %d identified (%.2f %%), %d wrong, %d / %d wrong matches; "
+                "median %.2f ms, p99 %.1f ms, max %.1f ms; max f error %.3f %%\n",
+                s.frames, s.identified, 100.0 * s.Rate(), s.wrong, s.wrong_matches, s.matches,
+                s.PercentileMs(0.5), s.PercentileMs(0.99), t.empty() ? 0.0 : t.back(),
+                100.0 * s.max_focal_error_fraction);
+    for (const std::string& f : s.failures) std::printf("    %s\n", f.c_str());
+  }
+  std::printf("\npeak RSS %.0f MB\n", PeakRssKb() / 1024.0);
+  return 0;
+}
+
+}  // namespace
+}  // namespace starcal::identify::testing
+
+int main(int argc, char** argv) { return starcal::identify::testing::Main(argc, argv); }
