@@ -4,7 +4,7 @@
 // (boresight against the simulation truth), median / p99 / max time per frame, lookups and
 // hypotheses; and the band databases' build time, size and the process's peak memory.
 // A timed program (not Google Benchmark: one pass over many frames is the measurement).
-//   bench_lis_no_focal [frames per camera = 1000] [seed = 16]
+//   bench_lis_no_focal [frames per camera = 1000] [seed = 16] [scale_step_ratio_error]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -65,6 +65,8 @@ int Main(int argc, char** argv) {
       {"12 deg: 1024x768, 6.9 um, 33.6 mm", Camera(1024, 768, 6.9, 33.6), 8.0},
       {"40 deg: 1280x960, 4.8 um, 8.44 mm", Camera(1280, 960, 4.8, 8.44), 6.5},
   };
+  // The bench's own cache folder: the first camera builds the bands, the others read them.
+  const std::string cache_dir = std::string(STARCAL_BINARY_DIR) + "/bench-pattern-cache";
   PatternBandOptions band_options;
   band_options.epoch_jyear = epoch;
   for (const BenchCamera& bc : cameras) {
@@ -77,13 +79,18 @@ int Main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<PatternDatabase> bands;
     size_t patterns = 0, file_bytes = 0;
-    for (const PatternDatabaseOptions& o : PatternBandLadder(catalogue, min_fov, max_fov, band_options))
-      bands.push_back(BuildPatternDatabase(catalogue, o));
+    int cached = 0;
+    for (const PatternDatabaseOptions& o : PatternBandLadder(catalogue, min_fov, max_fov, band_options)) {
+      bool from_cache = false;
+      bands.push_back(LoadOrBuildPatternDatabase(catalogue, o, cache_dir, nullptr, &from_cache));
+      cached += from_cache;
+    }
     const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::vector<const PatternDatabase*> view;
-    std::printf("\n%s (%.1f deg wide); search f %.2f..%.1f mm (2..60 deg), %zu bands built in %.1f s\n",
+    std::printf("\n%s (%.1f deg wide); search f %.2f..%.1f mm (2..60 deg), %zu bands %s in %.1f s\n",
                 bc.name, HorizontalFovDeg(bc.camera), search.focal_min_mm, search.focal_max_mm,
-                bands.size(), build_s);
+                bands.size(), cached == static_cast<int>(bands.size()) ? "read from the cache" : "built (and cached)",
+                build_s);
     for (const PatternDatabase& db : bands) {
       view.push_back(&db);
       const std::string path = std::string(STARCAL_BINARY_DIR) + "/bench_lis_band.lisdb";
@@ -100,8 +107,10 @@ int Main(int argc, char** argv) {
     FrameNoise noise;
     noise.max_magnitude = bc.faintest_imaged;
     noise.false_fraction = 0.10;
+    LisOptions lis_options;
+    if (argc > 3) lis_options.scale_step_ratio_error = std::atof(argv[3]);
     const CampaignStats s =
-        RunCampaign(sky, bc.camera, search, view, LisOptions(), noise, 0.0, frames, seed, epoch);
+        RunCampaign(sky, bc.camera, search, view, lis_options, noise, 0.0, frames, seed, epoch);
     std::vector<double> t = s.times_ms;
     std::sort(t.begin(), t.end());
     std::printf("  %d frames: %d identified (%.2f %%), %d wrong, %d / %d wrong matches; "
@@ -109,6 +118,9 @@ int Main(int argc, char** argv) {
                 s.frames, s.identified, 100.0 * s.Rate(), s.wrong, s.wrong_matches, s.matches,
                 s.PercentileMs(0.5), s.PercentileMs(0.99), t.empty() ? 0.0 : t.back(),
                 100.0 * s.max_focal_error_fraction);
+    std::printf("  per identified frame: %.0f lookups, %.1f hypotheses (mean)\n",
+                s.identified ? static_cast<double>(s.lookups) / s.identified : 0.0,
+                s.identified ? static_cast<double>(s.hypotheses) / s.identified : 0.0);
     for (const std::string& f : s.failures) std::printf("    %s\n", f.c_str());
   }
   std::printf("\npeak RSS %.0f MB\n", PeakRssKb() / 1024.0);

@@ -44,6 +44,8 @@ CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const 
       continue;
     }
     ++stats.identified;
+    stats.lookups += r.lookups;
+    stats.hypotheses += r.hypotheses_tried;
     const double error_arcsec = AttitudeErrorRad(r.cam_from_icrs, truth) * kRadToArcsec;
     const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
     const double boresight_arcsec =

@@ -18,6 +18,7 @@ struct CampaignStats {
   double max_boresight_error_arcsec = 0.0;
   double max_focal_error_fraction = 0.0;
   std::vector<double> times_ms;  // per frame
+  long lookups = 0, hypotheses = 0;  // summed over the identified frames
   std::vector<std::string> failures;  // reasons of the first unidentified frames
   double Rate() const { return frames ? static_cast<double>(identified) / frames : 0.0; }
   double PercentileMs(double q) const;

@@ -12,3 +12,6 @@ starcal_test(test_realsky_tetra3
 starcal_test(test_realsky_refraction_estimate
   SOURCES refraction_estimate_test.cc
   DEPS starcal_pipeline starcal_calibrate starcal_camera PkgConfig::ERFA)
+starcal_test(test_realsky_tetra3_no_focal
+  SOURCES tetra3_no_focal_test.cc
+  DEPS starcal_pipeline starcal_calibrate starcal_catalog starcal_series)

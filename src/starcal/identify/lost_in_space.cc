@@ -251,6 +251,7 @@ LisResult IdentifyLostInSpace(const std::vector<detect::Detection>& detections,
   const int n = std::min<int>(options.max_pattern_detections, static_cast<int>(usable.size()));
   std::vector<TrialScale> scales =
       TrialScales(camera, databases, f_min_px, f_max_px, options.scale_step_ratio_error);
+  result.trial_scales = static_cast<int>(scales.size());
   for (TrialScale& t : scales) {
     LisPinhole at = nominal;
     at.focal_px = t.focal_px;
@@ -280,13 +281,38 @@ LisResult IdentifyLostInSpace(const std::vector<detect::Detection>& detections,
         for (int i = 0; i < j; ++i) {
           const std::array<int, kPatternStars> members = {i, j, k, l};
           bool pattern_counted = false;
-          for (const TrialScale& scale : scales) {
-            const PatternDatabase& database = *scale.database;
+          // Off-axis reach of this pattern: trial scales of one database are merged while the
+          // pattern's own ratio error stays within the budget (central patterns: few lookups).
+          double reach_px = 1.0;
+          for (int m = 0; m < kPatternStars; ++m)
+            reach_px = std::max(reach_px, std::hypot(detections[usable[members[m]]].x_px - nominal.cx_px,
+                                                     detections[usable[members[m]]].y_px - nominal.cy_px));
+          for (size_t first = 0, last = 0; first < scales.size(); first = last + 1) {
+            last = first;
+            const double group_hi_px = scales[first].f_hi_px;
+            while (last + 1 < scales.size() && scales[last + 1].database == scales[first].database) {
+              const double lo_px = scales[last + 1].f_lo_px, half = 0.5 * std::log(group_hi_px / lo_px);
+              if (half > 0.2 || ScaleRatioError(reach_px / lo_px, half) > options.scale_step_ratio_error) break;
+              ++last;
+            }
+            struct { double focal_px, f_lo_px, f_hi_px, ratio_slack; } scale = {
+                scales[first].focal_px, scales[first].f_lo_px, scales[first].f_hi_px, scales[first].ratio_slack};
+            std::array<Eigen::Vector3d, kPatternStars> image_vectors;
+            if (last == first) {
+              for (int m = 0; m < kPatternStars; ++m) image_vectors[m] = scales[first].cam[members[m]];
+            } else {
+              scale.f_lo_px = scales[last].f_lo_px;
+              scale.focal_px = std::sqrt(scale.f_hi_px * scale.f_lo_px);
+              scale.ratio_slack = ScaleRatioError(reach_px / scale.f_lo_px, std::log(scale.f_hi_px / scale.focal_px));
+              LisPinhole at = nominal;
+              at.focal_px = scale.focal_px;
+              for (int m = 0; m < kPatternStars; ++m)
+                image_vectors[m] = at.CamVector(detections[usable[members[m]]].x_px, detections[usable[members[m]]].y_px);
+            }
+            const PatternDatabase& database = *scales[first].database;
             if (database.patterns().empty()) continue;
             if (result.lookups >= options.max_lookups || result.hypotheses_tried >= options.max_hypotheses)
               return finish(LisStatus::kBudgetExhausted, budget_reason());
-            std::array<Eigen::Vector3d, kPatternStars> image_vectors;
-            for (int m = 0; m < kPatternStars; ++m) image_vectors[m] = scale.cam[members[m]];
             const PatternShape shape = ShapeOfPattern(image_vectors);
             const double largest_px = shape.edges_rad[kPatternEdges - 1] * scale.focal_px;
             if (largest_px < 20.0 * options.centroid_sigma_px) continue;

@@ -58,7 +58,7 @@ struct LisOptions {
   int max_hypotheses = 3000;           // give up after this many verified hypotheses
   // Largest edge-ratio error (gnomonic, pinhole) tolerated from computing image patterns at a
   // trial focal length rather than the true one; sets the spacing of the trial scales.
-  double scale_step_ratio_error = 0.003;
+  double scale_step_ratio_error = 0.006;
   // True if usable; otherwise false with a one-line reason in *error.
   bool IsValid(std::string* error) const;
 };
@@ -92,6 +92,7 @@ struct LisResult {
   double match_radius_px = 0.0;          // radius used for the final matching (px)
   int patterns_tried = 0;                // image patterns looked up
   int lookups = 0;                       // image pattern x trial scale lookups (the budget)
+  int trial_scales = 0;                  // focal lengths image patterns are computed at
   int hypotheses_tried = 0;              // catalogue patterns verified
   double time_ms = 0.0;                  // wall time spent (ms), for reports only
   bool identified() const { return status == LisStatus::kIdentified; }
