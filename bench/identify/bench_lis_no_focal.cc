@@ -4,7 +4,7 @@
 // (boresight against the simulation truth), median / p99 / max time per frame, lookups and
 // hypotheses; and the band databases' build time, size and the process's peak memory.
 // A timed program (not Google Benchmark: one pass over many frames is the measurement).
-//   bench_lis_no_focal [frames per camera = 1000] [seed = 16] [scale_step_ratio_error]
+//   bench_lis_no_focal [frames per camera = 1000] [seed = 16] [scale_step_ratio_error] [camera 0|1|2]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -69,7 +69,10 @@ int Main(int argc, char** argv) {
   const std::string cache_dir = std::string(STARCAL_BINARY_DIR) + "/bench-pattern-cache";
   PatternBandOptions band_options;
   band_options.epoch_jyear = epoch;
-  for (const BenchCamera& bc : cameras) {
+  const int only = argc > 4 ? std::atoi(argv[4]) : -1;  // one camera (0, 1, 2) or all
+  for (int which = 0; which < 3; ++which) {
+    if (only >= 0 && which != only) continue;
+    const BenchCamera& bc = cameras[which];
     search = bc.camera;
     search.focal_length_mm = 0.0;
     SetFocalRangeFromHorizontalFov(2.0, 60.0, &search);

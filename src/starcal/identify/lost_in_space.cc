@@ -196,6 +196,8 @@ bool LisOptions::IsValid(std::string* error) const {
   if (min_matches < kPatternStars + 1) return fail("min_matches must be >= 5");
   if (!(max_false_match_probability > 0.0 && max_false_match_probability < 0.01))
     return fail("max_false_match_probability must be in (0, 0.01)");
+  if (!(max_residual_fraction > 0.0 && max_residual_fraction <= 1.0))
+    return fail("max_residual_fraction must be in (0, 1]");
   if (max_lookups < 1) return fail("max_lookups must be >= 1");
   if (max_hypotheses < 1) return fail("max_hypotheses must be >= 1");
   if (!(scale_step_ratio_error > 0.0 && scale_step_ratio_error < 0.05))
@@ -368,6 +370,7 @@ LisResult IdentifyLostInSpace(const std::vector<detect::Detection>& detections,
                     best_rejected_probability = std::min(best_rejected_probability, v.false_match_probability);
                   if (!v.accepted) continue;
                   if (v.focal_px < f_min_px || v.focal_px > f_max_px) continue;
+                  if (v.residual_rms_px > options.max_residual_fraction * v.match_radius_px) continue;
                   result.cam_from_icrs = Eigen::Quaterniond(v.cam_from_icrs).normalized();
                   result.focal_length_mm = v.focal_px * pitch_mm;
                   result.parity = parity;

@@ -50,6 +50,10 @@ struct LisOptions {
   double min_match_radius_px = 2.0;    // lower bound of the final match radius (px)
   int verification_stars = 60;         // brightest predicted catalogue stars checked
   int min_matches = 8;                 // fewest matched stars accepted
+  // Largest accepted RMS residual / final match radius. Coincidences spread uniformly within
+  // the radius r give an RMS of r / sqrt(2) ~ 0.71 r; a true match gives the centroid noise.
+  // Catches a wrong f and attitude that fit one corner of a wide field (issue 16 bench).
+  double max_residual_fraction = 0.5;
   double max_false_match_probability = 1e-9;  // accept only below this (after multiplying by
                                               // the number of hypotheses tried)
   // Search budget, counted (not timed: the result does not depend on the machine's load or
