@@ -121,6 +121,8 @@ int Main(int argc, char** argv) {
                 s.frames, s.identified, 100.0 * s.Rate(), s.wrong, s.wrong_matches, s.matches,
                 s.PercentileMs(0.5), s.PercentileMs(0.99), t.empty() ? 0.0 : t.back(),
                 100.0 * s.max_focal_error_fraction);
+    std::printf("  CPU time per frame: median %.2f ms, p99 %.1f ms\n", s.CpuPercentileMs(0.5),
+                s.CpuPercentileMs(0.99));
     std::printf("  per identified frame: %.0f lookups, %.1f hypotheses (mean)\n",
                 s.identified ? static_cast<double>(s.lookups) / s.identified : 0.0,
                 s.identified ? static_cast<double>(s.hypotheses) / s.identified : 0.0);

@@ -2,19 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
 
 namespace starcal::identify::testing {
 
-double CampaignStats::PercentileMs(double q) const {
-  if (times_ms.empty()) return 0.0;
-  std::vector<double> t = times_ms;
+namespace {
+double Percentile(std::vector<double> t, double q) {
+  if (t.empty()) return 0.0;
   std::sort(t.begin(), t.end());
   const size_t i = std::min(t.size() - 1, static_cast<size_t>(std::floor(q * (t.size() - 1) + 0.5)));
   return t[i];
 }
+}  // namespace
+
+double CampaignStats::PercentileMs(double q) const { return Percentile(times_ms, q); }
+double CampaignStats::CpuPercentileMs(double q) const { return Percentile(cpu_ms, q); }
 
 CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const LisCamera& camera,
                           const PatternDatabase& db, const LisOptions& options, FrameNoise noise,
@@ -35,7 +40,9 @@ CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const 
     noise.focal_error_fraction = max_focal_error * uniform(rng);
     const Eigen::Quaterniond truth = RandomAttitude(&rng);
     const SimulatedFrame frame = SimulateFrame(stars, camera, truth, noise, epoch_jyear, &rng);
+    const std::clock_t cpu_start = std::clock();
     const LisResult r = IdentifyLostInSpace(frame.detections, search_camera, databases, options);
+    stats.cpu_ms.push_back(1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
     ++stats.frames;
     stats.times_ms.push_back(r.time_ms);
     if (!r.identified()) {

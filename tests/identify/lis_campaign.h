@@ -17,11 +17,13 @@ struct CampaignStats {
   double max_attitude_error_arcsec = 0.0;   // full rotation error (roll included)
   double max_boresight_error_arcsec = 0.0;
   double max_focal_error_fraction = 0.0;
-  std::vector<double> times_ms;  // per frame
+  std::vector<double> times_ms;  // per frame (wall)
+  std::vector<double> cpu_ms;    // per frame (process CPU time: load-independent)
   long lookups = 0, hypotheses = 0;  // summed over the identified frames
   std::vector<std::string> failures;  // reasons of the first unidentified frames
   double Rate() const { return frames ? static_cast<double>(identified) / frames : 0.0; }
   double PercentileMs(double q) const;
+  double CpuPercentileMs(double q) const;
 };
 
 // `frames` random pointings of the sky `stars`; the focal error is drawn uniformly in
