@@ -2,32 +2,47 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
 
 namespace starcal::identify::testing {
 
-double CampaignStats::PercentileMs(double q) const {
-  if (times_ms.empty()) return 0.0;
-  std::vector<double> t = times_ms;
+namespace {
+double Percentile(std::vector<double> t, double q) {
+  if (t.empty()) return 0.0;
   std::sort(t.begin(), t.end());
   const size_t i = std::min(t.size() - 1, static_cast<size_t>(std::floor(q * (t.size() - 1) + 0.5)));
   return t[i];
 }
+}  // namespace
+
+double CampaignStats::PercentileMs(double q) const { return Percentile(times_ms, q); }
+double CampaignStats::CpuPercentileMs(double q) const { return Percentile(cpu_ms, q); }
 
 CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const LisCamera& camera,
                           const PatternDatabase& db, const LisOptions& options, FrameNoise noise,
                           double max_focal_error, int frames, uint32_t seed) {
+  return RunCampaign(stars, camera, camera, {&db}, options, noise, max_focal_error, frames, seed,
+                     db.options().epoch_jyear);
+}
+
+CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const LisCamera& camera,
+                          const LisCamera& search_camera,
+                          const std::vector<const PatternDatabase*>& databases,
+                          const LisOptions& options, FrameNoise noise, double max_focal_error,
+                          int frames, uint32_t seed, double epoch_jyear) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   CampaignStats stats;
   for (int f = 0; f < frames; ++f) {
     noise.focal_error_fraction = max_focal_error * uniform(rng);
     const Eigen::Quaterniond truth = RandomAttitude(&rng);
-    const SimulatedFrame frame =
-        SimulateFrame(stars, camera, truth, noise, db.options().epoch_jyear, &rng);
-    const LisResult r = IdentifyLostInSpace(frame.detections, camera, db, options);
+    const SimulatedFrame frame = SimulateFrame(stars, camera, truth, noise, epoch_jyear, &rng);
+    const std::clock_t cpu_start = std::clock();
+    const LisResult r = IdentifyLostInSpace(frame.detections, search_camera, databases, options);
+    stats.cpu_ms.push_back(1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
     ++stats.frames;
     stats.times_ms.push_back(r.time_ms);
     if (!r.identified()) {
@@ -36,6 +51,8 @@ CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const 
       continue;
     }
     ++stats.identified;
+    stats.lookups += r.lookups;
+    stats.hypotheses += r.hypotheses_tried;
     const double error_arcsec = AttitudeErrorRad(r.cam_from_icrs, truth) * kRadToArcsec;
     const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
     const double boresight_arcsec =

@@ -17,10 +17,13 @@ struct CampaignStats {
   double max_attitude_error_arcsec = 0.0;   // full rotation error (roll included)
   double max_boresight_error_arcsec = 0.0;
   double max_focal_error_fraction = 0.0;
-  std::vector<double> times_ms;  // per frame
+  std::vector<double> times_ms;  // per frame (wall)
+  std::vector<double> cpu_ms;    // per frame (process CPU time: load-independent)
+  long lookups = 0, hypotheses = 0;  // summed over the identified frames
   std::vector<std::string> failures;  // reasons of the first unidentified frames
   double Rate() const { return frames ? static_cast<double>(identified) / frames : 0.0; }
   double PercentileMs(double q) const;
+  double CpuPercentileMs(double q) const;
 };
 
 // `frames` random pointings of the sky `stars`; the focal error is drawn uniformly in
@@ -28,5 +31,14 @@ struct CampaignStats {
 CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const LisCamera& camera,
                           const PatternDatabase& db, const LisOptions& options, FrameNoise noise,
                           double max_focal_error, int frames, uint32_t seed);
+
+// The same with frames simulated through `camera` (its nominal f, off by up to
+// +-max_focal_error) and identified with `search_camera` (e.g. a focal range and no nominal)
+// over `databases` (scale bands); star positions at epoch_jyear.
+CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const LisCamera& camera,
+                          const LisCamera& search_camera,
+                          const std::vector<const PatternDatabase*>& databases,
+                          const LisOptions& options, FrameNoise noise, double max_focal_error,
+                          int frames, uint32_t seed, double epoch_jyear);
 
 }  // namespace starcal::identify::testing

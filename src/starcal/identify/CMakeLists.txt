@@ -7,6 +7,7 @@ set(_identify_lis_sources
   lis_verify.cc
   lost_in_space.cc
   pattern_candidates.cc
+  pattern_bands.cc
 )
 set(_identify_guided_sources
   guided_match.cc

@@ -2,7 +2,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <cmath>
 #include <mutex>
@@ -21,6 +23,7 @@
 #include "starcal/identify/lost_in_space.h"
 #include "starcal/identify/pattern_database.h"
 #include "starcal/image/image_io.h"
+#include "starcal/pipeline/pattern_databases.h"
 #include "starcal/series/detections_csv.h"
 
 namespace starcal::pipeline {
@@ -47,7 +50,7 @@ camera::CameraModel NominalCamera(const series::Manifest& m) {
   camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
   // auto: lost-in-space finds each frame's parity; normal until then.
   if (m.camera.parity == series::Parity::kFlipped) sensor.parity = Parity::kFlipped;
-  return camera::CameraModel::Pinhole(sensor, m.camera.focal_length_mm, Eigen::Vector2d::Zero());
+  return camera::CameraModel::Pinhole(sensor, series::StartingFocalLengthMm(m.camera), Eigen::Vector2d::Zero());
 }
 
 catalog::CatalogOptions CatalogOptionsFor(const series::Manifest& m) {
@@ -73,20 +76,9 @@ std::string ManifestPatternDatabasePath(const series::Manifest& m) {
 
 namespace {
 
-// Loads a saved pattern database and checks it suits the manifest's camera.
-identify::PatternDatabase LoadPatternDatabaseFor(const std::string& path, const series::Manifest& m,
-                                                 const identify::PatternDatabaseOptions& wanted) {
-  identify::PatternDatabase db = identify::PatternDatabase::Load(path);
-  const double have = db.options().pattern_fov_deg, need = wanted.pattern_fov_deg;
-  if (have < need * 0.8 || have > need * 1.25)
-    throw InputError(path, fmt::format("built for a pattern field of {:.3f} deg; the camera of {} needs {:.3f} deg "
-                                       "(rebuild with starcal catalog build)", have, m.path, need));
-  return db;
-}
-
 calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::FrameSpec& f,
                                    const catalog::Catalog& cat, const camera::CameraModel& cam_in,
-                                   const std::function<const identify::PatternDatabase&()>& database,
+                                   const std::function<const std::vector<const identify::PatternDatabase*>&()>& databases,
                                    const IdentifyOptions& opt) {
   camera::CameraModel cam = cam_in;
   calibrate::FrameReport r;
@@ -132,11 +124,13 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     r.identification_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
   };
   const astrometry::ApparentPlaces places(f.time, m.site, f.velocity_km_s, opt.physics);
-  const double half_diag = std::atan(std::hypot(m.camera.width_px, m.camera.height_px) * 0.5 *
-                                     m.camera.pixel_pitch_um * 1e-3 / (m.camera.focal_length_mm * 0.85));
-  // Guided match near an attitude, against the catalogue stars of its field (left in cands).
+  // Guided match near an attitude, against the catalogue stars of its field (left in cands); the
+  // field from the nominal focal length, else from the camera's (lost-in-space's) one.
   std::vector<identify::CandidateStar> cands;
   auto match_near = [&](const Eigen::Quaterniond& hint, const identify::GuidedMatchOptions& guided) {
+    const double half_diag = std::atan(std::hypot(m.camera.width_px, m.camera.height_px) * 0.5 *
+                                       m.camera.pixel_pitch_um * 1e-3 /
+                                       (m.camera.focal_length_mm.value_or(cam.focal_length_mm) * 0.85));
     const Eigen::Vector3d boresight = hint.inverse() * Eigen::Vector3d::UnitZ();
     const auto idx = cat.QueryCone(boresight, half_diag + opt.guided.max_pointing_error_deg * kDegToRad * 1.5);
     cands.clear();
@@ -174,13 +168,9 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
   if (r.identified_by.empty()) {
     identify::GuidedMatchOptions guided = opt.guided;
     // Lost in space: pattern identification, then the guided match refines from its answer.
-    identify::LisCamera lc;
-    lc.width_px = m.camera.width_px;
-    lc.height_px = m.camera.height_px;
-    lc.pixel_pitch_um = m.camera.pixel_pitch_um;
-    lc.focal_length_mm = m.camera.focal_length_mm;
-    lc.parity = opt.camera ? opt.camera->sensor.parity : m.camera.parity;  // a given camera's parity holds
-    const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, database());
+    identify::LisCamera lc = LisCameraFor(m);
+    if (opt.camera) lc.parity = opt.camera->sensor.parity;  // a given camera's parity holds
+    const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, databases());
     stop_clock();
     if (!lis.identified()) {
       r.status = "unidentified";
@@ -229,31 +219,33 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
     throw InputError(m.path, fmt::format("camera.parity is {}, the given camera's (calibration's) {}",
                                          ParityName(m.camera.parity), ParityName(cam.sensor.parity)));
   const int n = static_cast<int>(m.frames.size());
-  // The pattern database, built (or loaded) once, when a frame first needs lost-in-space: a frame
-  // without pointing hint, or one whose hinted match failed. Its epoch is that of the first frame
-  // without hint (else the first frame), whichever frame asks first.
+  // The pattern databases, built (or loaded) once, when a frame first needs lost-in-space: a
+  // frame without pointing hint, or one whose hinted match failed. Their epoch is that of the
+  // first frame without hint (else the first frame), whichever frame asks first.
   CheckDetectionOptionsApply(m, opt);
-  std::unique_ptr<identify::PatternDatabase> database;
+  // With no nominal focal length a pointing hint cannot be matched (the guided match needs f):
+  // such frames are identified lost-in-space, which finds f (docs/identification.md).
+  const bool hints_usable = m.camera.focal_length_mm.has_value();
+  LisDatabases databases;
+  std::vector<const identify::PatternDatabase*> database_view;
   std::once_flag database_once;
-  const auto get_database = [&]() -> const identify::PatternDatabase& {
+  const std::function<const std::vector<const identify::PatternDatabase*>&()> database_getter =
+      [&]() -> const std::vector<const identify::PatternDatabase*>& {
     std::call_once(database_once, [&]() {
       const series::FrameSpec* epoch_frame = &m.frames.front();
       for (const auto& f : m.frames)
-        if (!f.pointing_hint) {
+        if (!f.pointing_hint || !hints_usable) {
           epoch_frame = &f;
           break;
         }
-      identify::PatternDatabaseOptions dbo = identify::PatternDatabaseOptionsForCamera(
-          m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um, m.camera.focal_length_mm, 0.1);
-      dbo.epoch_jyear = astrometry::JulianYearTT(epoch_frame->time);
       const std::string db_path =
           opt.pattern_database_path.empty() ? ManifestPatternDatabasePath(m) : opt.pattern_database_path;
-      database = std::make_unique<identify::PatternDatabase>(
-          db_path.empty() ? identify::BuildPatternDatabase(cat.stars(), dbo) : LoadPatternDatabaseFor(db_path, m, dbo));
+      databases = PatternDatabasesFor(m, cat, astrometry::JulianYearTT(epoch_frame->time), db_path);
+      for (const std::string& w : databases.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+      database_view = databases.View();
     });
-    return *database;
+    return database_view;
   };
-  const std::function<const identify::PatternDatabase&()> database_getter = get_database;
   std::vector<calibrate::FrameReport> out(n);
   std::atomic<int> next{0}, done{0};
   std::mutex progress_mutex;
@@ -262,7 +254,14 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
   auto worker = [&]() {
     for (int i = next++; i < n; i = next++) {
       try {
-        out[i] = IdentifyOne(m, m.frames[i], cat, cam, database_getter, opt);
+        if (hints_usable || !m.frames[i].pointing_hint) {
+          out[i] = IdentifyOne(m, m.frames[i], cat, cam, database_getter, opt);
+        } else {
+          series::FrameSpec lost = m.frames[i];
+          lost.pointing_hint.reset();
+          out[i] = IdentifyOne(m, lost, cat, cam, database_getter, opt);
+          out[i].hint_note = "no focal length given: the hint is not used, lost-in-space finds f";
+        }
       } catch (...) {
         std::lock_guard<std::mutex> lock(failure_mutex);
         if (!failure) failure = std::current_exception();
