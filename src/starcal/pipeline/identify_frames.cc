@@ -119,9 +119,12 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     return r;
   }
   r.stars_detected = static_cast<int>(dets.size());
+  // Identification time, without the wait for the pattern databases (built or read once per run).
   const auto started = std::chrono::steady_clock::now();
+  double database_wait_ms = 0.0;
   auto stop_clock = [&]() {
-    r.identification_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+    r.identification_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count() - database_wait_ms;
   };
   const astrometry::ApparentPlaces places(f.time, m.site, f.velocity_km_s, opt.physics);
   // Guided match near an attitude, against the catalogue stars of its field (left in cands); the
@@ -170,7 +173,10 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     // Lost in space: pattern identification, then the guided match refines from its answer.
     identify::LisCamera lc = LisCameraFor(m);
     if (opt.camera) lc.parity = opt.camera->sensor.parity;  // a given camera's parity holds
-    const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, databases());
+    const auto waiting = std::chrono::steady_clock::now();
+    const std::vector<const identify::PatternDatabase*>& lis_databases = databases();
+    database_wait_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - waiting).count();
+    const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, lis_databases);
     stop_clock();
     if (!lis.identified()) {
       r.status = "unidentified";
