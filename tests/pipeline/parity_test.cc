@@ -109,7 +109,14 @@ TEST(PipelineParity, SimulatedMirroredSeriesCalibratesToTheTruthFlippedOrAuto) {
                 ParityName(m->camera.parity), t.mapping_rms_um, t.x0_error_um, t.y0_error_um, t.f_error_um,
                 t.attitude_error_rms_arcsec.x(), t.attitude_error_rms_arcsec.y(), t.attitude_error_rms_arcsec.z(),
                 run.parity.Describe().c_str());
-    EXPECT_LT(std::hypot(t.x0_error_um, t.y0_error_um), so.pixel_pitch_um);  // within a pixel
+    // Principal point within 4 of its stated 1-sigma (12 frames of a 40"/px camera determine it
+    // to a few um only: compilers' rounding moved it by 9 um, 2 sigma, between GCC and clang).
+    ASSERT_GE(run.calibration.covariance.rows(), 2);
+    const double sigma_x0_um = std::sqrt(run.calibration.covariance(0, 0)) * 1e3;
+    const double sigma_y0_um = std::sqrt(run.calibration.covariance(1, 1)) * 1e3;
+    std::printf("  principal point 1-sigma (%.3f, %.3f) um\n", sigma_x0_um, sigma_y0_um);
+    EXPECT_LT(std::abs(t.x0_error_um), 4.0 * sigma_x0_um);
+    EXPECT_LT(std::abs(t.y0_error_um), 4.0 * sigma_y0_um);
     EXPECT_LT(std::abs(t.f_error_um), so.pixel_pitch_um);
     EXPECT_LT(t.attitude_error_rms_arcsec.maxCoeff(), 10.0);  // a 40"/px camera
     const nlohmann::json j = run.CalibrationJson(nlohmann::json::object());
