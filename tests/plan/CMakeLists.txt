@@ -1,3 +1,3 @@
 starcal_test(test_plan
-  SOURCES plan_test.cc
+  SOURCES plan_test.cc design_test.cc
   DEPS starcal_plan starcal_sim starcal_calibrate starcal_catalog)

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "cli_support.h"
@@ -135,6 +136,41 @@ TEST(AtomicOutputs, FullDiskGivesAClearErrorAndNoPartialFile) {
   EXPECT_FALSE(HasTemporaries(files));
   std::printf("full disk (%s): %zu complete files, error: %s", mounted ? "32 KiB tmpfs" : "RLIMIT_FSIZE",
               files.size(), err.c_str());
+}
+
+// `plan --design`: the whole command as a user runs it (space camera, no frames), and the options
+// that cannot apply refused before any work, with nothing written.
+TEST(PlanDesign, ProposesASeriesAndRefusesOptionsThatCannotApply) {
+  SKIP_WITHOUT_CATALOGUE();
+  const std::string dir = ScratchFolder("design");
+  const std::string manifest = dir + "/design.json";
+  {
+    std::ofstream f(manifest);
+    f << R"({"camera": {"width_px": 1024, "height_px": 768, "pixel_pitch_um": 6.9, "focal_length_mm": 35.0},
+             "catalog": {"path": ")" << STARCAL_DEFAULT_STELLARIUM_DIR << R"(", "max_magnitude": 8.0}})";
+  }
+  std::string err;
+  const std::string out = dir + "/out";
+  ASSERT_EQ(RunStarcal({"plan", manifest, "--design", "--start-utc", "2016-07-02T21:00:00Z", "--out", out, "--quiet"},
+                       dir, &err), 0) << err;
+  const auto files = ListFiles(out);
+  EXPECT_EQ(files, (std::vector<std::string>{"design.json", "plan.html", "plan.json", "planned_manifest.json"}));
+  const nlohmann::json design = nlohmann::json::parse(Slurp(out + "/design.json"));
+  EXPECT_TRUE(design["recommended"]["mode"] == "rotation" || design["recommended"]["mode"] == "static");
+  // The proposed manifest is a planned manifest `plan` reads.
+  ASSERT_EQ(RunStarcal({"plan", out + "/planned_manifest.json", "--out", dir + "/replan", "--quiet", "--no-html"}, dir, &err), 0)
+      << err;
+  // Refused before any work, exit 2, nothing written.
+  EXPECT_EQ(RunStarcal({"plan", manifest, "--design", "--out", dir + "/o2"}, dir, &err), 2);
+  EXPECT_NE(err.find("--start-utc"), std::string::npos) << err;
+  EXPECT_EQ(RunStarcal({"plan", out + "/planned_manifest.json", "--start-utc", "2016-07-02T21:00:00Z", "--out",
+                        dir + "/o3"}, dir, &err), 2);
+  EXPECT_NE(err.find("only with --design"), std::string::npos) << err;
+  // A design manifest gives no frames.
+  EXPECT_EQ(RunStarcal({"plan", out + "/planned_manifest.json", "--design", "--start-utc", "2016-07-02T21:00:00Z",
+                        "--out", dir + "/o4"}, dir, &err), 1);
+  EXPECT_NE(err.find("frames"), std::string::npos) << err;
+  for (const char* o : {"/o2", "/o3", "/o4"}) EXPECT_FALSE(fs::exists(dir + o)) << o;
 }
 
 }  // namespace

@@ -211,6 +211,31 @@ std::vector<int> TableCounts(int total, const std::vector<int>& requested) {
 
 }  // namespace
 
+FieldFillInOrder CumulativeFieldFill(const std::vector<calibrate::CalibrationFrame>& frames,
+                                     const camera::SensorGeometry& sensor, const PlanOptions& options) {
+  const analysis::FillGrid& grid = options.grid;
+  FieldFillInOrder out;
+  std::vector<bool> covered(grid.cols * grid.rows, false);
+  int covered_cells = 0, points = 0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    std::vector<Eigen::Vector2d> px;
+    for (const auto& s : frames[i].stars) px.push_back(s.measured_px);
+    out.frame_cells.push_back(analysis::CellsOfPoints(sensor, grid, px));
+    out.frame_points.push_back(static_cast<int>(px.size()));
+    for (int c : out.frame_cells.back())
+      if (!covered[c]) {
+        covered[c] = true;
+        ++covered_cells;
+      }
+    points += static_cast<int>(px.size());
+    out.cumulative_field_fill.push_back(double(covered_cells) / (grid.cols * grid.rows));
+    if (out.frames_needed < 0 && out.cumulative_field_fill.back() >= options.target_fill - 1e-12 &&
+        points >= options.min_points)
+      out.frames_needed = static_cast<int>(i) + 1;
+  }
+  return out;
+}
+
 Plan MakePlan(const series::Manifest& manifest, const catalog::Catalog& catalog, const PlanOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError("plan: " + why);
@@ -222,34 +247,19 @@ Plan MakePlan(const series::Manifest& manifest, const catalog::Catalog& catalog,
   // Per frame: K_f, cumulative K_f, attitude sigmas; the points per cell.
   const analysis::FillGrid& grid = options.grid;
   plan.points_per_cell.assign(grid.cols * grid.rows, 0);
-  std::vector<std::vector<int>> frame_cells;
-  std::vector<int> frame_points;
-  std::vector<bool> covered(grid.cols * grid.rows, false);
-  int covered_cells = 0, points = 0;
+  const FieldFillInOrder fill = CumulativeFieldFill(frames, nominal.sensor, options);
+  plan.frames_needed.in_order = fill.frames_needed;
   for (size_t i = 0; i < frames.size(); ++i) {
     PlannedFrameOutcome o;
     o.id = frames[i].frame_id;
     o.series = frames[i].series;
     o.stars = static_cast<int>(frames[i].stars.size());
-    std::vector<Eigen::Vector2d> px;
     for (const auto& s : frames[i].stars) {
-      px.push_back(s.measured_px);
       const int c = analysis::CellOfPixel(nominal.sensor, grid, s.measured_px);
       if (c >= 0) ++plan.points_per_cell[c];
     }
-    frame_cells.push_back(analysis::CellsOfPoints(nominal.sensor, grid, px));
-    frame_points.push_back(o.stars);
-    o.field_fill = analysis::FieldFill(frame_cells.back(), grid);
-    for (int c : frame_cells.back())
-      if (!covered[c]) {
-        covered[c] = true;
-        ++covered_cells;
-      }
-    points += o.stars;
-    o.cumulative_field_fill = double(covered_cells) / (grid.cols * grid.rows);
-    if (plan.frames_needed.in_order < 0 && o.cumulative_field_fill >= options.target_fill - 1e-12 &&
-        points >= options.min_points)
-      plan.frames_needed.in_order = static_cast<int>(i) + 1;
+    o.field_fill = analysis::FieldFill(fill.frame_cells[i], grid);
+    o.cumulative_field_fill = fill.cumulative_field_fill[i];
     const calibrate::FrameSolution& fs = fit.frames[i];
     if (fs.used) {
       o.attitude_sigma_arcsec = fs.attitude_sigma_rad * kRadToArcsec;
@@ -261,7 +271,7 @@ Plan MakePlan(const series::Manifest& manifest, const catalog::Catalog& catalog,
   so.target_fill = options.target_fill;
   so.min_points = options.min_points;
   so.search_node_limit = 200000;  // bounds the exact search on long plans (~0.1 s); greedy otherwise
-  plan.frames_needed.selection = analysis::SelectFrames(frame_cells, frame_points, grid, so);
+  plan.frames_needed.selection = analysis::SelectFrames(fill.frame_cells, fill.frame_points, grid, so);
   for (int count : TableCounts(static_cast<int>(frames.size()), options.table_frame_counts)) {
     if (count == static_cast<int>(frames.size())) {
       plan.by_frames.push_back(plan.predicted);

@@ -106,6 +106,17 @@ std::pair<double, double> ExpectedMappingErrorUm(const camera::SensorGeometry& s
                                                  const Eigen::VectorXd& parameters,
                                                  const Eigen::MatrixXd& covariance);
 
+// Cumulative field fill of planned frames taken in order, and the first N frames that reach the
+// K_f and points targets of `options` (-1: never).
+struct FieldFillInOrder {
+  std::vector<std::vector<int>> frame_cells;     // K_f grid cells holding a star, per frame
+  std::vector<int> frame_points;                 // stars per frame
+  std::vector<double> cumulative_field_fill;     // K_f of frames 1..i+1
+  int frames_needed = -1;
+};
+FieldFillInOrder CumulativeFieldFill(const std::vector<calibrate::CalibrationFrame>& frames,
+                                     const camera::SensorGeometry& sensor, const PlanOptions& options);
+
 // The whole plan of a manifest read with FrameData::kPlanned. Throws OptionsError / InputError.
 Plan MakePlan(const series::Manifest& manifest, const catalog::Catalog& catalog, const PlanOptions& options);
 

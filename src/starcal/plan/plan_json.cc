@@ -80,4 +80,49 @@ json PlanToJson(const Plan& plan, const PlanOptions& o) {
   return j;
 }
 
+json DesignToJson(const Design& d, const DesignOptions& o) {
+  json j;
+  j["options"] = {{"start_utc", o.start_utc},
+                  {"window_hours", o.window_hours},
+                  {"rotation_interval_s", o.rotation_interval_s},
+                  {"rotation_steps_deg", o.rotation_steps_deg},
+                  {"static_intervals_s", o.static_intervals_s},
+                  {"max_frames", o.max_frames},
+                  {"stars_per_frame", o.plan.stars_per_frame},
+                  {"centroid_sigma_um", o.plan.centroid_sigma_um},
+                  {"distortion_degree", o.plan.distortion_degree},
+                  {"target_field_fill_kf", o.plan.target_fill},
+                  {"min_points", o.plan.min_points}};
+  auto field = [](const FieldCandidate& f, bool ground) {
+    json fj = {{"ra_deg", f.ra_deg}, {"dec_deg", f.dec_deg}, {"stars", f.stars}};
+    if (ground) fj["azimuth_deg"] = f.azimuth_deg, fj["elevation_deg"] = f.elevation_deg;
+    return fj;
+  };
+  const bool ground = d.manifest.site.has_value();
+  j["field"] = field(d.field, ground);
+  json fields = json::array();
+  for (const auto& f : d.fields) fields.push_back(field(f, ground));
+  j["fields_tried"] = fields;
+  json candidates = json::array();
+  for (const auto& c : d.candidates) {
+    json cj = {{"mode", ShootingModeName(c.mode)},
+               {"frame_interval_s", c.frame_interval_s},
+               {"frames", c.frames},
+               {"frames_needed", c.frames_needed < 0 ? json(nullptr) : json(c.frames_needed)},
+               {"duration_s", c.duration_s},
+               {"field_fill_kf", c.field_fill},
+               {"predicted", AccuracyToJson(c.predicted)}};
+    if (c.mode == ShootingModeChoice::kRotation) cj["rotation_step_deg"] = c.rotation_step_deg;
+    candidates.push_back(cj);
+  }
+  j["candidates"] = candidates;
+  auto index = [](int i) { return i < 0 ? json(nullptr) : json(i); };
+  j["best"] = {{"rotation", index(d.best_rotation)}, {"static", index(d.best_static)}};
+  j["recommended"] = {{"mode", ShootingModeName(d.recommended_mode)},
+                      {"frames", d.manifest.frames.size()},
+                      {"reason", d.reason},
+                      {"manifest", "planned_manifest.json"}};
+  return j;
+}
+
 }  // namespace starcal::plan

@@ -60,8 +60,36 @@ ReportBlock TableBlock(const json& table) {
   return b;
 }
 
+// `plan --design`: the recommendation and every candidate series with its prediction.
+void DesignBlocks(const json& design, std::vector<ReportBlock>* out) {
+  const json& rec = design.at("recommended");
+  out->push_back(NoteBlock(kPlanAccuracy, fmt::format("Design: {} series recommended ({} frames, planned below): {}.",
+                                                      rec.at("mode").get<std::string>(), Cell(rec.at("frames"), 6),
+                                                      rec.at("reason").get<std::string>())));
+  std::string h = "<table><caption>Candidate series of the design (frames needed to reach the targets, accuracy "
+                  "with them)</caption><tr><th>mode</th><th>step (deg)</th><th>interval (s)</th><th>frames</th>"
+                  "<th>frames needed</th><th>time (s)</th><th>K_f</th><th>x0 / y0 sigma (um)</th><th>f sigma (um)</th>"
+                  "<th>mapping RMS (um)</th></tr>";
+  for (const auto& c : design.at("candidates")) {
+    const json& p = c.at("predicted");
+    const json& pp = p.at("principal_point_sigma_um");
+    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{} / {}</td>"
+                     "<td>{}</td><td>{}</td></tr>",
+                     c.at("mode").get<std::string>(), c.contains("rotation_step_deg") ? Cell(c.at("rotation_step_deg"), 3) : "-",
+                     Cell(c.at("frame_interval_s"), 4), Cell(c.at("frames"), 5),
+                     c.at("frames_needed").is_null() ? std::string("never") : Cell(c.at("frames_needed"), 5),
+                     Cell(c.at("duration_s"), 5), Cell(c.at("field_fill_kf"), 3), Cell(pp.at(0), 3), Cell(pp.at(1), 3),
+                     Cell(p.at("focal_length_sigma_um"), 3), Cell(p.at("mapping_error_rms_um"), 3));
+  }
+  ReportBlock b;
+  b.section = kPlanAccuracy;
+  b.html = h + "</table>";
+  out->push_back(b);
+}
+
 std::vector<ReportBlock> PlanBlocks(const json& plan) {
   std::vector<ReportBlock> out;
+  if (plan.contains("design")) DesignBlocks(plan.at("design"), &out);
   const json& table = plan.at("accuracy_by_frames");
   const json& needed = plan.at("frames_needed");
   out.push_back(NoteBlock(kPlanAccuracy, fmt::format(

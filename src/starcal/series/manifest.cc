@@ -228,9 +228,13 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
     if (!m.catalog.join_path.empty()) CheckFrameFile(cat, "join_path", m.catalog.join_path);
   }
 
-  const json& frames = top.Get("frames");
+  // A design manifest (`plan --design`) gives no frames: the design proposes them.
+  static const json kNoFrames = json::array();
+  if (options.frame_data == FrameData::kDesign && top.Has("frames") && !top.Get("frames").empty())
+    top.Fail("frames", "a design manifest gives none: plan --design proposes the frames");
+  const json& frames = options.frame_data == FrameData::kDesign && !top.Has("frames") ? kNoFrames : top.Get("frames");
   if (!frames.is_array()) top.Fail("frames", "not an array");
-  if (frames.empty()) top.Fail("frames", "no frames");
+  if (frames.empty() && options.frame_data != FrameData::kDesign) top.Fail("frames", "no frames");
   std::set<std::string> ids;
   for (size_t i = 0; i < frames.size(); ++i) {
     if (!frames[i].is_object()) top.Fail(fmt::format("frames[{}]", i), "not an object");

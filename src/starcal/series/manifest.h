@@ -97,8 +97,9 @@ struct Manifest {
 // What the frames carry: observed frames an image or detections; planned frames (`starcal
 // plan`) only their pointing (pointing_hint required), neither an image nor detections.
 // In-memory frames (library and Python callers) may give neither: the caller fills
-// FrameSpec::detections or FrameSpec::image afterwards.
-enum class FrameData { kObserved, kPlanned, kInMemory };
+// FrameSpec::detections or FrameSpec::image afterwards. A design manifest (`plan --design`)
+// gives no frames at all (`frames` absent or empty): camera, site and catalogue only.
+enum class FrameData { kObserved, kPlanned, kInMemory, kDesign };
 
 // How a manifest is read.
 struct ManifestOptions {

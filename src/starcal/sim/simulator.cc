@@ -119,6 +119,34 @@ json QuatJson(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}
 
 }  // namespace
 
+FramePointing PointingOfFrame(const SimulationOptions& o, int series_index, int frame_index) {
+  FramePointing p;
+  p.time_s = series_index * o.series_gap_s + frame_index * o.frame_interval_s;
+  p.time = astrometry::AddSeconds(astrometry::ParseUtc(o.start_utc), p.time_s);
+  // The platform turns about the boresight by the step per frame. Its angle reading is an angle:
+  // reported wrapped into [0, 360) deg, so long series stay within the manifest's accepted range
+  // (a 720-frame, 10 deg series turns 20 times); the attitude uses the unwrapped angle (the
+  // same rotation, and the same quaternion sign as before the wrap).
+  const double angle_deg = o.mode == ShootingMode::kRotation ? frame_index * o.rotation_step_deg : 0.0;
+  p.platform_angle_deg = std::fmod(angle_deg, 360.0);
+  if (p.platform_angle_deg < 0.0) p.platform_angle_deg += 360.0;
+  const Eigen::Quaterniond platform(Eigen::AngleAxisd(angle_deg * kDegToRad, Eigen::Vector3d::UnitZ()));
+  if (o.site) {
+    const astrometry::ApparentPlaces places(p.time, o.site, std::nullopt, o.physics);
+    p.cam_from_icrs =
+        (platform * astrometry::CamFromIcrsForAzElCamera(places, o.azimuth_deg, o.elevation_deg, o.roll_deg))
+            .normalized();
+  } else {
+    // Space: inertial pointing; in static mode the sky drifts as for an Earth-fixed mount.
+    const Eigen::Quaterniond space_base =
+        CamFromIcrsFromPointing({o.ra_deg * kDegToRad, o.dec_deg * kDegToRad, o.roll_deg * kDegToRad});
+    const double drift = o.mode == ShootingMode::kStatic ? kEarthSiderealRateRadPerS * p.time_s : 0.0;
+    p.cam_from_icrs =
+        (platform * space_base * Eigen::Quaterniond(Eigen::AngleAxisd(drift, Eigen::Vector3d::UnitZ()))).normalized();
+  }
+  return p;
+}
+
 std::vector<SimulatedFrame> SimulateSeries(const SimulationOptions& o, const catalog::Catalog& cat,
                                            const catalog::CatalogOptions& catalog_options,
                                            const std::string& out_dir) {
@@ -129,7 +157,6 @@ std::vector<SimulatedFrame> SimulateSeries(const SimulationOptions& o, const cat
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const camera::CameraModel truth0 = TrueCamera(o);
-  const astrometry::UtcTime t0 = astrometry::ParseUtc(o.start_utc);
   const double pitch_um = o.pixel_pitch_um;
   const int n_total = o.frames * o.series;
 
@@ -147,15 +174,13 @@ std::vector<SimulatedFrame> SimulateSeries(const SimulationOptions& o, const cat
   std::vector<SimulatedFrame> frames;
   std::vector<series::FrameSpec> exact_frames;  // exact-noise detections of rendered frames
   json truth_frames = json::array();
-  const Eigen::Quaterniond space_base =
-      CamFromIcrsFromPointing({o.ra_deg * kDegToRad, o.dec_deg * kDegToRad, o.roll_deg * kDegToRad});
   for (int k = 0; k < n_total; ++k) {
     const int s = k / o.frames, i = k % o.frames;
     SimulatedFrame fr;
     fr.series = fmt::format("s{:02d}", s + 1);
     fr.id = fmt::format("{}-{:04d}", fr.series, i + 1);
-    const double t_s = s * o.series_gap_s + i * o.frame_interval_s;
-    fr.time = astrometry::AddSeconds(t0, t_s);
+    const FramePointing pointing = PointingOfFrame(o, s, i);
+    fr.time = pointing.time;
     const double frac = o.frames > 1 ? double(i) / (o.frames - 1) : 0.0;
     // Temperatures: T4 on the lens follows the profile; T2, T3 lag and offset (less correlated).
     const double base = o.temperature_start_c + (o.temperature_end_c - o.temperature_start_c) * frac +
@@ -168,15 +193,8 @@ std::vector<SimulatedFrame> SimulateSeries(const SimulationOptions& o, const cat
     camera::CameraModel cam = truth0;
     cam.focal_length_mm = fr.focal_length_mm;
     const astrometry::ApparentPlaces places(fr.time, o.site, std::nullopt, o.physics);
-    fr.platform_angle_deg = o.mode == ShootingMode::kRotation ? i * o.rotation_step_deg : 0.0;
-    const Eigen::Quaterniond platform(Eigen::AngleAxisd(fr.platform_angle_deg * kDegToRad, Eigen::Vector3d::UnitZ()));
-    if (o.site) {
-      fr.cam_from_icrs = (platform * astrometry::CamFromIcrsForAzElCamera(places, o.azimuth_deg, o.elevation_deg, o.roll_deg)).normalized();
-    } else {
-      // Space: inertial pointing; in static mode the sky drifts as for an Earth-fixed mount.
-      const double drift = o.mode == ShootingMode::kStatic ? kEarthSiderealRateRadPerS * t_s : 0.0;
-      fr.cam_from_icrs = (platform * space_base * Eigen::Quaterniond(Eigen::AngleAxisd(drift, Eigen::Vector3d::UnitZ()))).normalized();
-    }
+    fr.platform_angle_deg = pointing.platform_angle_deg;
+    fr.cam_from_icrs = pointing.cam_from_icrs;
     // Stars in the field, brightest first (lateral colour displaces the true positions).
     struct Seen { uint32_t index; Eigen::Vector2d px; };
     std::vector<Seen> seen;

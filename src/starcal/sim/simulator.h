@@ -95,6 +95,18 @@ std::vector<StarOnSensor> StarsOnSensor(const catalog::Catalog& catalog, const a
                                         const camera::CameraModel& camera, const Eigen::Quaterniond& cam_from_icrs,
                                         int max_stars);
 
+// Time, platform angle and attitude of frame `frame_index` of series `series_index` of the
+// series `options` describes (the paper's shooting modes: a platform turning about the boresight
+// by rotation_step_deg per frame, or a fixed mount with the sky drifting): what `simulate`
+// shoots and `plan --design` proposes.
+struct FramePointing {
+  double time_s = 0;                       // seconds after options.start_utc
+  astrometry::UtcTime time;                // mid-exposure, UTC
+  double platform_angle_deg = 0;           // platform reading, wrapped into [0, 360) deg
+  Eigen::Quaterniond cam_from_icrs = Eigen::Quaterniond::Identity();
+};
+FramePointing PointingOfFrame(const SimulationOptions& options, int series_index, int frame_index);
+
 // One simulated frame.
 struct SimulatedFrame {
   std::string id, series;
