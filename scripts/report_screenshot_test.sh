@@ -82,6 +82,20 @@ if not p.plots:
 empty = [k for k, v in p.plots.items() if v == 0]
 if empty:
     problems.append("empty plot containers: " + ", ".join(empty))
+# Nothing clipped: every axis title lies inside its figure's SVG (a right axis once had its
+# title cut off by a 20 px margin); rotated y titles extend ~8 px either side of their x.
+for m in re.finditer(r'<div id="(fig-[^"]+)" class="plot[^"]*"', dom):
+    seg = dom[m.end():]
+    nxt = re.search(r'<div id="fig-[^"]+" class="plot', seg)
+    seg = seg[:nxt.start()] if nxt else seg
+    svg = re.search(r'<svg class="main-svg"[^>]*width="([\d.]+)" height="([\d.]+)"', seg)
+    if not svg:
+        continue
+    width, height = float(svg.group(1)), float(svg.group(2))
+    for t in re.finditer(r'<text class="(x\d?title|y\d?title)"[^>]*?x="([-\d.]+)" y="([-\d.]+)"', seg):
+        x, y = float(t.group(2)), float(t.group(3))
+        if not (8 <= x <= width - 8 and 0 <= y <= height):
+            problems.append("%s: %s at (%.0f, %.0f) outside the %.0f x %.0f figure" % (m.group(1), t.group(1), x, y, width, height))
 console_errors = [l for l in log.splitlines() if "CONSOLE" in l and ("rror" in l or "Uncaught" in l)]
 if console_errors:
     problems.append("console errors: " + " | ".join(console_errors[:5]))

@@ -114,7 +114,8 @@ std::string HtmlPage(const std::string& title, const std::string& summary_html,
       body += "<div class=\"figure\" data-figure=\"" + f.id + "\"><h3>" + HtmlEscape(f.title) + "</h3><p class=\"caption\">" +
               HtmlEscape(f.caption) + "</p>\n<div id=\"" + f.id + "\" class=\"plot\"></div></div>\n";
       json layout = f.layout;
-      layout["margin"] = {{"t", 20}, {"r", 20}};
+      // A right-hand axis needs room for its tick labels and title (they were clipped at r = 20).
+      layout["margin"] = {{"t", 20}, {"r", layout.contains("yaxis2") ? 80 : 20}};
       specs.push_back({{"id", f.id}, {"data", f.data}, {"layout", layout}});
     } else {
       body += b.html + "\n";

@@ -9,6 +9,7 @@
 
 #include "starcal/camera/polynomial_distortion.h"
 #include "starcal/report/accuracy_table.h"
+#include "starcal/report/analysis_figures.h"
 #include "starcal/report/report_figures.h"
 
 namespace starcal::report {
@@ -227,35 +228,10 @@ void AddAnalysisBlocks(const ReportInputs& in, std::vector<ReportBlock>* out) {
     ++n;
     if (a.table) {
       const CsvTable& t = *a.table;
-      std::vector<size_t> numeric;
-      for (size_t c = 0; c < t.header().size(); ++c) {
-        bool ok = t.num_rows() > 0;
-        for (size_t r = 0; r < t.num_rows() && ok; ++r) {
-          const std::string& f = t.Field(r, c);
-          char* end = nullptr;
-          if (!f.empty()) std::strtod(f.c_str(), &end);
-          ok = f.empty() || (end && *end == '\0');
-        }
-        if (ok) numeric.push_back(c);
-      }
-      if (AddAnalysisMaps(in, a, n, out)) {
-      } else if (numeric.size() >= 2) {
-        Figure fig;
-        fig.id = "fig-analysis-" + std::to_string(n);
-        fig.title = "analysis/" + a.name;
-        fig.caption = "Every numeric column against the first (" + t.header()[numeric[0]] + ").";
-        for (size_t k = 1; k < numeric.size() && k <= 8; ++k) {
-          json x = json::array(), y = json::array();
-          for (size_t r = 0; r < t.num_rows(); ++r) {
-            const std::string &fx = t.Field(r, numeric[0]), &fy = t.Field(r, numeric[k]);
-            x.push_back(fx.empty() ? json(nullptr) : Rounded(std::strtod(fx.c_str(), nullptr), 8));
-            y.push_back(fy.empty() ? json(nullptr) : Rounded(std::strtod(fy.c_str(), nullptr), 8));
-          }
-          fig.data.push_back({{"type", "scatter"}, {"mode", "markers"}, {"x", x}, {"y", y}, {"name", t.header()[numeric[k]]}});
-        }
-        fig.layout = {{"xaxis", Axis(t.header()[numeric[0]])}, {"height", 360}};
-        out->push_back(FigureBlock(kAnalysis, std::move(fig)));
-      }
+      // Difference files as arrow maps; the others the figure the registry gives them (what the
+      // paper plots, analysis_figures.h), or none: their table below.
+      if (!AddAnalysisMaps(in, a, n, out))
+        if (std::optional<Figure> fig = AnalysisFigure(a)) out->push_back(FigureBlock(kAnalysis, std::move(*fig)));
       std::vector<std::vector<std::string>> rows;
       for (size_t r = 0; r < t.num_rows() && r < 40; ++r) {
         std::vector<std::string> row;
