@@ -12,3 +12,8 @@ starcal_test(test_identify_lis
 starcal_test(test_identify_lis_real
   SOURCES lis_real_frames_test.cc
   DEPS lis_test_support starcal_detect starcal_image)
+
+# The per-frame attitude solver of identify and calibrate, against simulated truth.
+starcal_test(test_identify_attitude_solver
+  SOURCES attitude_solver_test.cc
+  DEPS starcal_identify)

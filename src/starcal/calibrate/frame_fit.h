@@ -2,6 +2,8 @@
 // Per-frame least squares of the paper's stepwise method: attitude (3 angles) with optionally
 // the principal point (u0, v0) and the focal length f, for one frame's stars, with the
 // distortion held at a given value. Model and residual as in star_cost.h (tangent plane, mm).
+// The solver is identify::SolveAttitude (identify/attitude_solver.h, its maths there); this is
+// calibrate's interface to it in sensor millimetres.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <vector>
@@ -26,8 +28,8 @@ struct FrameFitResult {
   std::vector<Eigen::Vector2d> residual_mm;    // (u - u0 + D) - f X/Z per star
 };
 
-// Gauss-Newton from the start values; fit_principal_point and fit_focal_length choose the
-// 6-, 4- or 3-parameter variant of the paper.
+// Gauss-Newton from the start values (20 iterations at the most, to 1e-13 rad and 1e-10 mm);
+// fit_principal_point and fit_focal_length choose the 6-, 4- or 3-parameter variant of the paper.
 FrameFitResult FitFrame(const FrameFitInput& input, const Eigen::Quaterniond& start,
                         double u0_mm, double v0_mm, double f_mm, bool fit_principal_point,
                         bool fit_focal_length);

@@ -1,6 +1,8 @@
 # Star identification. Lost-in-space (pattern database + identifier): _identify_lis_sources.
-# Guided matching (needs the camera model): _identify_guided_sources.
+# Guided matching (needs the camera model): _identify_guided_sources. attitude_solver.cc is the
+# per-frame attitude fit of all of them and of calibrate.
 set(_identify_lis_sources
+  attitude_solver.cc
   pattern_geometry.cc
   pattern_database.cc
   pattern_database_io.cc

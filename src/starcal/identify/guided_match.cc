@@ -1,6 +1,5 @@
 #include "starcal/identify/guided_match.h"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -12,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "starcal/core/rotation.h"
+#include "starcal/identify/attitude_solver.h"
 #include "starcal/core/units.h"
 
 namespace starcal::identify {
@@ -36,46 +36,21 @@ double RefineAttitude(const std::vector<Eigen::Vector2d>& measured_px,
                       const camera::CameraModel& camera, bool fit_focal_length,
                       Eigen::Quaterniond* cam_from_icrs, double* focal_length_mm) {
   const size_t n = measured_px.size();
-  std::vector<Eigen::Vector2d> tangent(n);
-  for (size_t i = 0; i < n; ++i) tangent[i] = camera.TangentPlaneMm(measured_px[i]);
-  double f = *focal_length_mm;
-  Eigen::Quaterniond q = cam_from_icrs->normalized();
-  const int np = fit_focal_length ? 4 : 3;
-  double rms_mm = 0;
-  for (int iter = 0; iter < 8; ++iter) {
-    Eigen::Matrix4d jtj = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d jtr = Eigen::Vector4d::Zero();
-    const Eigen::Matrix3d r = q.toRotationMatrix();
-    double ss = 0;
-    for (size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d v = r * directions_icrs[i];
-      const double X = v.x() / v.z(), Y = v.y() / v.z();
-      const Eigen::Vector2d res = tangent[i] - f * Eigen::Vector2d(X, Y);
-      ss += res.squaredNorm();
-      Eigen::Matrix<double, 2, 4> j;
-      j << -f * X * Y, f * (1 + X * X), -f * Y, X,  //
-          -f * (1 + Y * Y), f * X * Y, f * X, Y;
-      jtj += j.transpose() * j;
-      jtr += j.transpose() * res;
-    }
-    rms_mm = std::sqrt(ss / std::max<size_t>(n, 1));
-    const Eigen::VectorXd step =
-        jtj.topLeftCorner(np, np).ldlt().solve(jtr.head(np));
-    if (!step.allFinite()) break;
-    q = (QuaternionFromRotationVector(step.head<3>()) * q).normalized();
-    if (fit_focal_length) f += step[3];
-    if (step.head<3>().norm() < 1e-12 && (!fit_focal_length || std::abs(step[3]) < 1e-9)) break;
-  }
-  // Final RMS at the solution.
-  const Eigen::Matrix3d r = q.toRotationMatrix();
-  double ss = 0;
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d v = r * directions_icrs[i];
-    ss += (tangent[i] - f * v.head<2>() / v.z()).squaredNorm();
-  }
-  rms_mm = std::sqrt(ss / std::max<size_t>(n, 1));
-  *cam_from_icrs = q;
-  *focal_length_mm = f;
+  AttitudeStars stars;  // unweighted, in tangent-plane mm about the principal point
+  stars.position.resize(n);
+  for (size_t i = 0; i < n; ++i) stars.position[i] = camera.TangentPlaneMm(measured_px[i]);
+  stars.directions_icrs = directions_icrs;
+  AttitudeSolverOptions options;
+  options.fit_focal_length = fit_focal_length;
+  options.max_iterations = 8;
+  options.rotation_tolerance_rad = 1e-12;
+  options.length_tolerance = 1e-9;  // mm
+  const AttitudeSolution s =
+      SolveAttitude(stars, *cam_from_icrs, Eigen::Vector2d::Zero(), *focal_length_mm, options);
+  // A failed solve still holds the last finite iterate: matching goes on from it.
+  *cam_from_icrs = s.cam_from_icrs;
+  *focal_length_mm = s.focal_length;
+  const double rms_mm = std::sqrt(s.sum_sq / std::max<size_t>(n, 1));  // per star, both axes
   return rms_mm * kUmPerMm / camera.sensor.pixel_pitch_um;
 }
 

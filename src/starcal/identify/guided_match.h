@@ -40,8 +40,9 @@ IdentifiedFrame GuidedMatch(const std::vector<detect::Detection>& detections,
                             const Eigen::Quaterniond& cam_from_icrs_hint,
                             const GuidedMatchOptions& options);
 
-// Refits attitude (and optionally f) to fixed matches: Gauss-Newton on tangent-plane residuals.
-// Returns the RMS residual (px). Used by GuidedMatch and by attitude-only verification.
+// Refits attitude (and optionally f) to fixed matches, unweighted, by SolveAttitude
+// (attitude_solver.h) on the tangent-plane residuals (8 iterations at the most). Returns the RMS
+// residual per star (px, both axes). Used by GuidedMatch and by attitude-only verification.
 double RefineAttitude(const std::vector<Eigen::Vector2d>& measured_px,
                       const std::vector<Eigen::Vector3d>& directions_icrs,
                       const camera::CameraModel& camera, bool fit_focal_length,

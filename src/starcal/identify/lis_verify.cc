@@ -5,6 +5,7 @@
 
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
+#include "starcal/identify/attitude_solver.h"
 
 namespace starcal::identify {
 
@@ -23,49 +24,29 @@ Eigen::Matrix3d FitAttitudeAndFocal(const std::vector<detect::Detection>& detect
                                     const std::vector<PixelStarPair>& pairs,
                                     const PatternDatabase& db, LisPinhole* pinhole) {
   const size_t n = pairs.size();
-  std::vector<Eigen::Vector3d> icrs(n), cam(n);
+  std::vector<Eigen::Vector3d> cam(n);
+  AttitudeStars stars;  // unweighted, tangent plane in px about the sensor centre
+  stars.position.resize(n);
+  stars.directions_icrs.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    icrs[i] = db.stars()[pairs[i].star_index].icrs_unit;
+    stars.directions_icrs[i] = db.stars()[pairs[i].star_index].icrs_unit;
     const detect::Detection& d = detections[pairs[i].detection_index];
     cam[i] = pinhole->CamVector(d.x_px, d.y_px);
+    // The pinhole's mirror undone: |p - f (X, Y)| is then the pixel residual's length.
+    stars.position[i] = Eigen::Vector2d(pinhole->mirror_x * (d.x_px - pinhole->cx_px), d.y_px - pinhole->cy_px);
   }
-  // Start: best rotation at the current f; then Gauss-Newton on the pixel residuals over the
-  // small rotation (3) and f (1) jointly (they are correlated when stars cluster).
-  Eigen::Matrix3d cam_from_icrs = BestRotation(icrs, cam);
-  auto residuals = [&](const Eigen::Matrix3d& r, double focal_px, Eigen::VectorXd* out) {
-    LisPinhole p = *pinhole;
-    p.focal_px = focal_px;
-    out->resize(2 * n);
-    for (size_t i = 0; i < n; ++i) {
-      double x = 0.0, y = 0.0;
-      p.Project(r * icrs[i], &x, &y);
-      const detect::Detection& d = detections[pairs[i].detection_index];
-      (*out)[2 * i] = x - d.x_px;
-      (*out)[2 * i + 1] = y - d.y_px;
-    }
-  };
-  double focal_px = pinhole->focal_px;
-  Eigen::VectorXd r0, r1;
-  Eigen::MatrixXd jacobian(2 * n, 4);
-  for (int iteration = 0; iteration < 6; ++iteration) {
-    residuals(cam_from_icrs, focal_px, &r0);
-    const double h = 1e-6;
-    for (int k = 0; k < 3; ++k) {
-      Eigen::Vector3d delta = Eigen::Vector3d::Zero();
-      delta[k] = h;
-      residuals(QuaternionFromRotationVector(delta).toRotationMatrix() * cam_from_icrs, focal_px, &r1);
-      jacobian.col(k) = (r1 - r0) / h;
-    }
-    residuals(cam_from_icrs, focal_px * (1.0 + h), &r1);
-    jacobian.col(3) = (r1 - r0) / h;
-    const Eigen::Vector4d step = (jacobian.transpose() * jacobian).ldlt().solve(-jacobian.transpose() * r0);
-    if (!step.allFinite()) break;
-    cam_from_icrs = QuaternionFromRotationVector(step.head<3>()).toRotationMatrix() * cam_from_icrs;
-    focal_px *= 1.0 + step[3];
-    if (step.head<3>().norm() < 1e-10 && std::abs(step[3]) < 1e-10) break;
-  }
-  if (focal_px > 0.0 && std::isfinite(focal_px)) pinhole->focal_px = focal_px;
-  return cam_from_icrs;
+  // Start: best rotation at the current f; then attitude and f jointly (they are correlated when
+  // stars cluster).
+  const Eigen::Quaterniond start(BestRotation(stars.directions_icrs, cam));
+  AttitudeSolverOptions options;
+  options.fit_focal_length = true;
+  options.max_iterations = 6;
+  options.rotation_tolerance_rad = 1e-10;
+  options.length_tolerance = 1e-10 * pinhole->focal_px;  // px
+  const AttitudeSolution s =
+      SolveAttitude(stars, start, Eigen::Vector2d::Zero(), pinhole->focal_px, options);
+  if (s.focal_length > 0.0 && std::isfinite(s.focal_length)) pinhole->focal_px = s.focal_length;
+  return s.cam_from_icrs.toRotationMatrix();
 }
 
 double BinomialUpperTail(int trials, int successes, double p) {

@@ -29,7 +29,8 @@ struct PixelStarPair {
   uint32_t star_index = 0;
 };
 
-// Least-squares cam_from_icrs and focal length (pinhole->focal_px is updated) from pairs.
+// Least-squares cam_from_icrs and focal length (pinhole->focal_px is updated) from pairs: the
+// best rotation as start, then SolveAttitude (attitude_solver.h) in px, unweighted.
 Eigen::Matrix3d FitAttitudeAndFocal(const std::vector<detect::Detection>& detections,
                                     const std::vector<PixelStarPair>& pairs,
                                     const PatternDatabase& db, LisPinhole* pinhole);
