@@ -128,8 +128,8 @@ py::dict IdentificationToPython(const calibrate::FrameReport& r) {
   const identify::IdentifiedFrame& id = r.identification;
   py::dict d;
   d["frame_id"] = r.frame_id;
-  d["identified"] = r.status == "ok";
-  d["status"] = r.status;
+  d["identified"] = r.status == calibrate::FrameStatus::kOk;
+  d["status"] = calibrate::FrameStatusName(r.status);
   d["reason"] = r.reason;
   d["stars_detected"] = r.stars_detected;
   // The chance that the matches arose by accident (lost-in-space or verified hint); None when not identified.

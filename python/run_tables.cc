@@ -16,7 +16,7 @@ py::dict FramesTable(const PyRun& r) {
   py::array_t<double> q({n, py::ssize_t{4}}), rms(n), sig({n, py::ssize_t{3}});
   for (py::ssize_t i = 0; i < n; ++i) {
     const calibrate::FrameReport& f = reports[i];
-    ids.append(f.frame_id), series.append(f.series), status.append(f.status), reason.append(f.reason);
+    ids.append(f.frame_id), series.append(f.series), status.append(calibrate::FrameStatusName(f.status)), reason.append(f.reason);
     detected.mutable_at(i) = f.stars_detected;
     identified_by.append(f.identified_by), hint_note.append(f.hint_note);
     parity.append(f.identification.ok ? ParityName(f.parity) : "");

@@ -70,7 +70,7 @@ TEST(PipelineHints, FarOrRolllessHintsFallBackToLostInSpaceAndNeverGiveAWrongAtt
     for (size_t i = 0; i < reports.size(); ++i) {
       const calibrate::FrameReport& r = reports[i];
       SCOPED_TRACE(r.frame_id + ": " + r.reason + " / " + r.hint_note);
-      if (r.status != "ok") continue;
+      if (r.status != calibrate::FrameStatus::kOk) continue;
       ++identified;
       const double error_arcsec = r.identification.cam_from_icrs.angularDistance(truth.cam_from_icrs[i]) * kRadToArcsec;
       worst_arcsec = std::max(worst_arcsec, error_arcsec);
@@ -126,7 +126,7 @@ TEST(PipelineDetectionOptions, ReachImageFramesAndAreRefusedOnDetections) {
   const auto loose = IdentifyFrames(m, cat, IdentifyOptions());
   const auto cut = IdentifyFrames(m, cat, strict);
   for (size_t i = 0; i < loose.size(); ++i) {
-    EXPECT_EQ(loose[i].status, "ok") << loose[i].reason;
+    EXPECT_EQ(loose[i].status, calibrate::FrameStatus::kOk) << loose[i].reason;
     EXPECT_GT(cut[i].stars_detected, 0);
     EXPECT_LT(cut[i].stars_detected, loose[i].stars_detected);
     std::printf("frame %zu: %d detections at min_snr 6, %d at 15\n", i, loose[i].stars_detected, cut[i].stars_detected);

@@ -31,17 +31,17 @@ TEST(PipelineParity, AutoTakesTheFramesParityAndReportsTheOthers) {
   std::vector<calibrate::FrameReport> reports = {Identified("a", Parity::kFlipped), Identified("b", Parity::kFlipped),
                                                  Identified("c", Parity::kNormal), Identified("d", Parity::kFlipped)};
   reports.push_back(Identified("e", Parity::kNormal));
-  reports.back().status = "unidentified";  // not counted
+  reports.back().status = calibrate::FrameStatus::kUnidentified;  // not counted
   const ParityResolution r = ResolveParity(m, &reports);
   EXPECT_EQ(r.parity, Parity::kFlipped);
   EXPECT_TRUE(r.from_frames);
   EXPECT_EQ(r.frames_flipped, 3);
   EXPECT_EQ(r.frames_normal, 1);
   EXPECT_EQ(r.frames_rejected, 1);
-  EXPECT_EQ(reports[2].status, "rejected");
+  EXPECT_EQ(reports[2].status, calibrate::FrameStatus::kRejected);
   EXPECT_NE(reports[2].reason.find("parity normal"), std::string::npos) << reports[2].reason;
-  EXPECT_EQ(reports[0].status, "ok");
-  EXPECT_EQ(reports[4].status, "unidentified");
+  EXPECT_EQ(reports[0].status, calibrate::FrameStatus::kOk);
+  EXPECT_EQ(reports[4].status, calibrate::FrameStatus::kUnidentified);
   EXPECT_EQ(r.Describe(), "parity flipped (auto: 3 of 4 identified frames); 1 frame(s) of the other parity rejected");
 
   // An even split is an error naming the manifest and the frames.
@@ -92,7 +92,7 @@ TEST(PipelineParity, SimulatedMirroredSeriesCalibratesToTheTruthFlippedOrAuto) {
     SCOPED_TRACE(ParityName(m->camera.parity));
     const RunResult run = pipeline::Run(options, *m, cat);
     for (const auto& r : run.reports) {
-      EXPECT_EQ(r.status, "ok") << r.frame_id << ": " << r.reason;
+      EXPECT_EQ(r.status, calibrate::FrameStatus::kOk) << r.frame_id << ": " << r.reason;
       EXPECT_EQ(r.parity, Parity::kFlipped) << r.frame_id;
     }
     ASSERT_EQ(run.frames.size(), 12u);

@@ -53,7 +53,7 @@ TEST(PipelineRun, InMemoryFramesGiveTheFileResultAndMatchTheTruth) {
   EXPECT_EQ(a.calibration.camera.principal_point_mm, b.calibration.camera.principal_point_mm);
   EXPECT_EQ(a.calibration.camera.du_coeffs_um, b.calibration.camera.du_coeffs_um);
   EXPECT_EQ(a.calibration.fit.observations, b.calibration.fit.observations);
-  for (const auto& r : b.reports) EXPECT_EQ(r.status, "ok") << r.frame_id << ": " << r.reason;
+  for (const auto& r : b.reports) EXPECT_EQ(r.status, calibrate::FrameStatus::kOk) << r.frame_id << ": " << r.reason;
 
   // Against the truth, gauge-free: 0.5 um centroids, 12 frames of 80 stars.
   const RunTruthComparison cmp = CompareRunWithTruth(b.calibration, b.frames, truth, 3, "truth.json");
@@ -68,7 +68,7 @@ TEST(PipelineRun, InMemoryFramesGiveTheFileResultAndMatchTheTruth) {
   series::Manifest both = in_memory;
   both.frames[0].detections_path = from_files.frames[0].detections_path;
   const RunResult c = pipeline::Run(options, both, cat);
-  EXPECT_EQ(c.reports[0].status, "unreadable");
+  EXPECT_EQ(c.reports[0].status, calibrate::FrameStatus::kUnreadable);
   EXPECT_NE(c.reports[0].reason.find("more than one"), std::string::npos) << c.reports[0].reason;
   EXPECT_EQ(c.frames.size(), 11u);
 }

@@ -100,8 +100,8 @@ TEST(Tetra3NoFocalLength, AllEightIdentifiedAndTheFocalLengthIsTheCalibratedOne)
   const std::vector<calibrate::FrameReport> reference = IdentifyFrames(known, cat, io);
   ASSERT_EQ(found.size(), 8u);
   for (size_t i = 0; i < found.size(); ++i) {
-    ASSERT_EQ(found[i].status, "ok") << found[i].frame_id << ": " << found[i].reason;
-    ASSERT_EQ(reference[i].status, "ok") << reference[i].frame_id << ": " << reference[i].reason;
+    ASSERT_EQ(found[i].status, calibrate::FrameStatus::kOk) << found[i].frame_id << ": " << found[i].reason;
+    ASSERT_EQ(reference[i].status, calibrate::FrameStatus::kOk) << reference[i].frame_id << ": " << reference[i].reason;
     // Same answer as the identification that knows f: attitude within 1", f within 0.01 %.
     EXPECT_LT(found[i].identification.cam_from_icrs.angularDistance(reference[i].identification.cam_from_icrs) *
                   kRadToArcsec, 1.0) << found[i].frame_id;

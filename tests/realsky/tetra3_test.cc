@@ -79,7 +79,7 @@ TEST(Tetra3RealFrames, AllIdentifiedAndFocalLengthStableAcrossFolds) {
     GTEST_SKIP() << "shared tetra3 frames not found in " << kFrameDir;
   const auto t0 = std::chrono::steady_clock::now();
   const RealRun r = RunEndToEnd(Tetra3Manifest(kFrameDir, ".tiff"));
-  for (const auto& rep : r.reports) EXPECT_EQ(rep.status, "ok") << rep.frame_id << ": " << rep.reason;
+  for (const auto& rep : r.reports) EXPECT_EQ(rep.status, calibrate::FrameStatus::kOk) << rep.frame_id << ": " << rep.reason;
   ASSERT_EQ(r.frames.size(), 8u);
   for (const auto& f : r.full.frames) EXPECT_TRUE(f.used) << f.reason;
   const double pitch_mm = 6.9e-3;
@@ -218,7 +218,7 @@ TEST(Tetra3RealFrames, JpegCopiesRunEndToEnd) {
     GTEST_SKIP() << "shared tetra3 JPEG frames not found in " << jpeg;
   const RealRun r = RunEndToEnd(Tetra3Manifest(jpeg, ".jpg"));
   int ok = 0;
-  for (const auto& rep : r.reports) ok += rep.status == "ok";
+  for (const auto& rep : r.reports) ok += rep.status == calibrate::FrameStatus::kOk;
   std::printf("JPEG: %d/8 identified", ok);
   ASSERT_GE(r.frames.size(), 3u);
   std::printf("; f = %.4f mm, RMS %.4f px; hold-out RMS %.4f px over %d folds, f spread %.3f px\n",
@@ -258,7 +258,7 @@ TEST(Tetra3RealFrames, MirroredCopiesIdentifyFlippedAndCalibrateToTheSameCameraM
   const RunResult a = pipeline::Run(options, normal, cat);
   const RunResult b = pipeline::Run(options, mirrored, cat);
   for (const auto& r : b.reports) {
-    EXPECT_EQ(r.status, "ok") << r.frame_id << ": " << r.reason;
+    EXPECT_EQ(r.status, calibrate::FrameStatus::kOk) << r.frame_id << ": " << r.reason;
     EXPECT_EQ(r.parity, Parity::kFlipped) << r.frame_id;
   }
   ASSERT_EQ(a.frames.size(), 8u);

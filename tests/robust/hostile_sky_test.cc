@@ -87,7 +87,7 @@ Outcome SimulateIdentifyCalibrate(const sim::SimulationOptions& o, double wrong_
   out.wrong_injected = InjectWrongIdentifications(wrong_fraction, o.seed + 100, &frames);
   double f0 = 0;
   for (const auto& r : reports)
-    if (r.status == "ok") f0 += r.identification.focal_length_mm;
+    if (r.status == calibrate::FrameStatus::kOk) f0 += r.identification.focal_length_mm;
   f0 /= std::max<size_t>(1, frames.size());
   const camera::SensorGeometry sensor{m.camera.width_px, m.camera.height_px, m.camera.pixel_pitch_um};
   calibrate::JointOptions jo;  // defaults: Huber loss, 5-sigma outlier rejection, 3 rounds

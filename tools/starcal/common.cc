@@ -109,20 +109,20 @@ void WriteFrameTables(const std::string& out_dir, const std::vector<calibrate::F
 }
 
 void RequireIdentifiedFrame(const std::vector<calibrate::FrameReport>& reports, const std::string& manifest_path) {
-  if (reports.empty() || std::any_of(reports.begin(), reports.end(), [](const auto& r) { return r.status == "ok"; }))
+  if (reports.empty() || std::any_of(reports.begin(), reports.end(), [](const auto& r) { return r.status == calibrate::FrameStatus::kOk; }))
     return;
-  const bool unreadable = std::all_of(reports.begin(), reports.end(), [](const auto& r) { return r.status == "unreadable"; });
+  const bool unreadable = std::all_of(reports.begin(), reports.end(), [](const auto& r) { return r.status == calibrate::FrameStatus::kUnreadable; });
   const auto& first = reports.front();
   const std::string why = fmt::format("no frame {} ({} frames; first: frame {}: {}: {})",
                                       unreadable ? "could be read" : "could be identified", reports.size(),
-                                      first.frame_id, first.status, first.reason);
+                                      first.frame_id, calibrate::FrameStatusName(first.status), first.reason);
   if (unreadable) throw InputError(manifest_path, why);
   throw NothingIdentifiedError(manifest_path + ": " + why);
 }
 
 std::string FrameIdentificationLine(const calibrate::FrameReport& r) {
   const std::string time = std::isfinite(r.identification_ms) ? fmt::format(", {:.1f} ms", r.identification_ms) : "";
-  std::string line = fmt::format("frame {}: {}", r.frame_id, r.status);
+  std::string line = fmt::format("frame {}: {}", r.frame_id, calibrate::FrameStatusName(r.status));
   if (r.identification.ok)
     line += fmt::format(" by {}, {} stars, f {:.4f} mm, parity {}, false-match probability {:.1e}{}",
                         r.identified_by.empty() ? "?" : r.identified_by, r.identification.stars.size(),
@@ -136,7 +136,7 @@ std::string FrameIdentificationLine(const calibrate::FrameReport& r) {
 
 std::string IdentificationSummary(const std::vector<calibrate::FrameReport>& reports) {
   std::map<std::string, int> by_status;
-  for (const auto& r : reports) ++by_status[r.status];
+  for (const auto& r : reports) ++by_status[calibrate::FrameStatusName(r.status)];
   std::string s = fmt::format("{} frames:", reports.size());
   for (const auto& [k, v] : by_status) s += fmt::format(" {} {}", v, k);
   return s;

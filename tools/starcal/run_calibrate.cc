@@ -174,7 +174,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   hooks.on_identified = [&](const std::vector<calibrate::FrameReport>& reports) {
     if (!a.id.quiet) std::fprintf(stderr, "%s\n", IdentificationSummary(reports).c_str());
     for (const auto& r : reports)
-      if (r.status != "ok") std::fprintf(stderr, "skipped frame %s: %s\n", r.frame_id.c_str(), r.reason.c_str());
+      if (r.status != calibrate::FrameStatus::kOk) std::fprintf(stderr, "skipped frame %s: %s\n", r.frame_id.c_str(), r.reason.c_str());
     try {
       RequireIdentifiedFrame(reports, m.path);
     } catch (const NothingIdentifiedError&) {
@@ -245,7 +245,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
     std::printf("  attitude 1-sigma per frame (x, y, z) = (%.4f, %.4f, %.4f)\"; field fill K_f = %.3f (%dx%d cells)\n",
                 sig.x(), sig.y(), sig.z(), kf, grid.cols, grid.rows);
     int skipped = 0;
-    for (const auto& r : reports) skipped += r.status != "ok" && r.status != "rejected" ? 1 : 0;
+    for (const auto& r : reports) skipped += r.status != calibrate::FrameStatus::kOk && r.status != calibrate::FrameStatus::kRejected ? 1 : 0;
     std::printf("  frames: %d used, %d rejected by the fit, %d not identified or unreadable (reasons in frames.csv)\n",
                 used, rejected_frames, skipped);
   }

@@ -58,7 +58,7 @@ std::string FramesCsv(const std::vector<FrameReport>& frames) {
       if (it == f.temperatures_c.end()) w.Add(std::string());
       else w.Add(it->second);
     }
-    w.Add(f.status).Add(f.reason);
+    w.Add(FrameStatusName(f.status)).Add(f.reason);
     const bool identified = f.identification.ok;
     w.Add(f.identified_by);
     if (identified) w.Add(f.identification.focal_length_mm).Add(std::string(ParityName(f.parity)));

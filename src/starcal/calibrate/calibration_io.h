@@ -10,6 +10,7 @@
 
 #include "starcal/calibrate/calibration_frame.h"
 #include "starcal/calibrate/calibration_result.h"
+#include "starcal/calibrate/frame_status.h"
 #include "starcal/core/parity.h"
 #include "starcal/identify/observations.h"
 
@@ -38,7 +39,7 @@ struct FrameReport {
   std::string hint_note;
   Parity parity = Parity::kNormal;              // image parity found by identification
   double identification_ms = NAN;               // wall time of identification (detection excluded)
-  std::string status = "ok";                    // ok | rejected | unidentified | unreadable
+  FrameStatus status = FrameStatus::kOk;        // frames.csv spells it by FrameStatusName
   std::string reason;
 };
 

@@ -100,7 +100,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
       if (source == series::FrameStarsSource::kImageFile) read = image::ReadImage(f.image_path);
       const image::Image& img = source == series::FrameStarsSource::kImage ? *f.image : read;
       if (img.width_px() != m.camera.width_px || img.height_px() != m.camera.height_px) {
-        r.status = "unreadable";
+        r.status = calibrate::FrameStatus::kUnreadable;
         r.reason = fmt::format("{}: image is {} x {} px, the manifest's camera {} x {}", name,
                                img.width_px(), img.height_px(), m.camera.width_px, m.camera.height_px);
         return r;
@@ -108,13 +108,13 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
       detect::DetectSummary summary;
       dets = detect::DetectStars(img, opt.detection, &summary);
       if (!summary.usable) {
-        r.status = "unusable";
+        r.status = calibrate::FrameStatus::kUnusable;
         r.reason = name + ": " + summary.reason;
         return r;
       }
     }
   } catch (const InputError& e) {
-    r.status = "unreadable";
+    r.status = calibrate::FrameStatus::kUnreadable;
     r.reason = e.what();
     return r;
   }
@@ -179,7 +179,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, lis_databases);
     stop_clock();
     if (!lis.identified()) {
-      r.status = "unidentified";
+      r.status = calibrate::FrameStatus::kUnidentified;
       r.reason = hint_prefix + "lost-in-space: " + lis.reason;
       return r;
     }
@@ -193,7 +193,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
   }
   stop_clock();
   if (!r.identification.ok) {
-    r.status = "unidentified";
+    r.status = calibrate::FrameStatus::kUnidentified;
     r.reason = hint_prefix + r.identification.reason;
     return r;
   }
@@ -291,7 +291,7 @@ double MeanIdentifiedFocalLengthMm(const std::vector<calibrate::FrameReport>& re
   double sum = 0;
   int n = 0;
   for (const auto& r : reports)
-    if (r.status == "ok" && r.identification.ok) {
+    if (r.status == calibrate::FrameStatus::kOk && r.identification.ok) {
       sum += r.identification.focal_length_mm;
       ++n;
     }
@@ -304,7 +304,7 @@ std::vector<calibrate::CalibrationFrame> CalibrationFrames(
   frame_of_report->assign(reports.size(), -1);
   for (size_t i = 0; i < reports.size(); ++i) {
     const auto& r = reports[i];
-    if (r.status != "ok" || !r.identification.ok) continue;
+    if (r.status != calibrate::FrameStatus::kOk || !r.identification.ok) continue;
     calibrate::CalibrationFrame f;
     f.frame_id = r.frame_id;
     f.series = r.series;

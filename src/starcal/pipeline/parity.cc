@@ -21,7 +21,7 @@ ParityResolution ResolveParity(const series::Manifest& manifest, std::vector<cal
   ParityResolution out;
   std::string normal_ids, flipped_ids;
   for (const auto& r : *reports) {
-    if (r.status != "ok") continue;
+    if (r.status != calibrate::FrameStatus::kOk) continue;
     std::string& ids = r.parity == Parity::kFlipped ? flipped_ids : normal_ids;
     (r.parity == Parity::kFlipped ? out.frames_flipped : out.frames_normal) += 1;
     ids += (ids.empty() ? "" : ", ") + r.frame_id;
@@ -43,8 +43,8 @@ ParityResolution ResolveParity(const series::Manifest& manifest, std::vector<cal
   out.parity = out.frames_flipped > out.frames_normal ? Parity::kFlipped : Parity::kNormal;
   const int agreeing = std::max(out.frames_normal, out.frames_flipped);
   for (auto& r : *reports) {
-    if (r.status != "ok" || r.parity == out.parity) continue;
-    r.status = "rejected";
+    if (r.status != calibrate::FrameStatus::kOk || r.parity == out.parity) continue;
+    r.status = calibrate::FrameStatus::kRejected;
     r.reason = fmt::format("identified with parity {}, but {} other frame(s) with parity {}: a series is one camera "
                            "readout (camera.parity auto)", ParityName(r.parity), agreeing, ParityName(out.parity));
     ++out.frames_rejected;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/file_checksum.h"
@@ -149,7 +150,7 @@ json FrameReportToJson(const calibrate::FrameReport& r) {
   return {{"frame_id", r.frame_id}, {"series", r.series}, {"time_utc", r.time_utc},
           {"exposure_ms", r.exposure_ms}, {"temperatures_c", r.temperatures_c},
           {"stars_detected", r.stars_detected}, {"identification_rms_um", Number(r.identification_rms_um)},
-          {"status", r.status}, {"reason", r.reason},
+          {"status", calibrate::FrameStatusName(r.status)}, {"reason", r.reason},
           {"false_match_probability", Number(r.false_match_probability)}, {"identified_by", r.identified_by},
           {"hint_note", r.hint_note}, {"parity", ParityName(r.parity)}, {"identification_ms", Number(r.identification_ms)},
           {"identification",
@@ -169,7 +170,10 @@ calibrate::FrameReport FrameReportFromJson(const json& j, const std::string& sou
     r.temperatures_c = j.at("temperatures_c").get<std::map<std::string, double>>();
     r.stars_detected = j.at("stars_detected").get<int>();
     r.identification_rms_um = NumberOr(j.at("identification_rms_um"), NAN);
-    r.status = j.at("status").get<std::string>();
+    const std::string status = j.at("status").get<std::string>();
+    const std::optional<calibrate::FrameStatus> known = calibrate::FrameStatusFromName(status);
+    if (!known) throw InputError(source, "bad cached frame status '" + status + "'");
+    r.status = *known;
     r.reason = j.at("reason").get<std::string>();
     r.false_match_probability = NumberOr(j.at("false_match_probability"), NAN);
     r.identified_by = j.at("identified_by").get<std::string>();

@@ -171,7 +171,7 @@ std::vector<calibrate::FrameReport> WithCalibrationOutcome(const std::vector<cal
     if (k < 0) continue;
     out[i].solution = result.frames[k];
     if (!result.frames[k].used) {
-      out[i].status = "rejected";
+      out[i].status = calibrate::FrameStatus::kRejected;
       out[i].reason = result.frames[k].reason;
     }
   }
@@ -204,7 +204,7 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
   out.focal_start_mm = MeanIdentifiedFocalLengthMm(identified, series::StartingFocalLengthMm(manifest.camera));
   if (!manifest.camera.focal_length_mm) {
     int n_identified = 0;
-    for (const auto& r : identified) n_identified += r.status == "ok" && r.identification.ok;
+    for (const auto& r : identified) n_identified += r.status == calibrate::FrameStatus::kOk && r.identification.ok;
     out.notes.push_back(n_identified ? fmt::format("focal length {:.2f} mm identified in {} frames",
                                                    out.focal_start_mm, n_identified)
                                      : "focal length not identified: no frame identified");
