@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "starcal/calibration/calibration_schema.h"
 #include "starcal/camera/polynomial_distortion.h"
 #include "starcal/core/error.h"
 
@@ -167,15 +168,16 @@ json TestJson(const ColourModel& cm) {
 }  // namespace
 
 json ColourModelJson(const ColourModel& cm) {
+  namespace C = schema::colour_model;
   json j;
-  j["type"] = cm.in_model ? "per_class_polynomial" : "none";
+  j[C::kType] = cm.in_model ? C::kTypePerClassPolynomial : C::kTypeNone;
   if (!cm.in_model) j["reason"] = cm.reason;
   j["test"] = TestJson(cm);
   if (!cm.in_model) return j;
   j["sign"] = "corrected = measured + D(u, v) + dD_class(u, v)";
   j["reference"] = "the calibration's mix of star colours: a star of unknown class uses D alone";
-  j["degree"] = cm.degree;
-  j["normalisation_radius_mm"] = cm.radius_mm;
+  j[C::kDegree] = cm.degree;
+  j[C::kNormalisationRadiusMm] = cm.radius_mm;
   json terms = json::array();
   for (int k = 0; k < PolynomialDistortion::NumTerms(cm.degree); ++k) {
     int i = 0, jj = 0;
@@ -186,12 +188,12 @@ json ColourModelJson(const ColourModel& cm) {
   json classes = json::object();
   for (const auto& c : cm.classes)
     classes[std::string(1, c.spectral_class)] = {{"stars", c.stars},
-                                                 {"du_um", ToVector(c.du_um)},
-                                                 {"dv_um", ToVector(c.dv_um)},
+                                                 {C::kDuUm, ToVector(c.du_um)},
+                                                 {C::kDvUm, ToVector(c.dv_um)},
                                                  {"covariance_um2", MatrixJson(c.covariance_um2)},
                                                  {"edge_radial_vs_mean_um", c.edge_radial_um},
                                                  {"edge_radial_vs_mean_sigma_um", c.edge_radial_sigma_um}};
-  j["classes"] = classes;
+  j[C::kClasses] = classes;
   return j;
 }
 

@@ -8,6 +8,7 @@
 #include <fmt/ranges.h>
 
 #include "starcal/calibrate/frame_fit.h"
+#include "starcal/calibration/calibration_schema.h"
 #include "starcal/core/error.h"
 
 namespace starcal::analysis {
@@ -217,7 +218,7 @@ json FitJson(const PolynomialFit& f, const char* unit) {
   }
   return {{"unit", unit},
           {"form", "c0 + c1 (T - T_ref) + c2 (T - T_ref)^2 ..."},
-          {"coefficients", c},
+          {schema::temperature_model::kCoefficients, c},
           {"covariance", cov},
           {"reduced_chi2", f.reduced_chi2},
           {"residual_rms", f.residual_rms},
@@ -227,15 +228,16 @@ json FitJson(const PolynomialFit& f, const char* unit) {
 }  // namespace
 
 json TemperatureModelJson(const TemperatureModel& m) {
-  return {{"type", "polynomial"},
-          {"sensor", m.sensor},
-          {"reference_temperature_c", m.reference_c},
-          {"valid_range_c", {m.min_c, m.max_c}},
-          {"focal_length_mm", FitJson(m.focal_mm, "mm, mm/C, mm/C^2")},
-          {"principal_point_u_mm", FitJson(m.u0_mm, "mm from the sensor centre, mm/C")},
-          {"principal_point_v_mm", FitJson(m.v0_mm, "mm from the sensor centre, mm/C")},
+  namespace T = schema::temperature_model;
+  return {{T::kType, T::kTypePolynomial},
+          {T::kSensor, m.sensor},
+          {T::kReferenceTemperatureC, m.reference_c},
+          {T::kValidRangeC, {m.min_c, m.max_c}},
+          {T::kFocalLengthMm, FitJson(m.focal_mm, "mm, mm/C, mm/C^2")},
+          {T::kPrincipalPointUMm, FitJson(m.u0_mm, "mm from the sensor centre, mm/C")},
+          {T::kPrincipalPointVMm, FitJson(m.v0_mm, "mm from the sensor centre, mm/C")},
           {"distortion", "held at the calibrated (temperature-independent) polynomial"},
-          {"note", "f fitted to per-frame f (distortion fixed) over all series; x0, y0 to the per-series "
+          {T::kNote, "f fitted to per-frame f (distortion fixed) over all series; x0, y0 to the per-series "
                    "joint values; covariance per block (the three fits are independent)"}};
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "starcal/calibration/calibration_schema.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/camera/polynomial_distortion.h"
 #include "starcal/core/csv.h"
@@ -121,13 +122,17 @@ json CalibrationJson(const CalibrationResult& r, const std::vector<CalibrationFr
   json j = camera::ToJson(r.camera);
   const double pitch_um = r.camera.sensor.pixel_pitch_um;
   // Uncertainty (1-sigma) of every parameter.
+  namespace U = schema::uncertainty;
+  namespace R = schema::refraction;
+  namespace P = schema::pixel_phase;
+  namespace T = schema::temperature_model;
   json unc;
   auto sd = [&](int k) { return k < r.covariance.rows() ? std::sqrt(std::max(0.0, r.covariance(k, k))) : NAN; };
-  unc["principal_point_x_um"] = sd(0) * 1e3;
-  unc["principal_point_y_um"] = sd(1) * 1e3;
-  unc["principal_point_x_px"] = sd(0) * 1e3 / pitch_um;
-  unc["principal_point_y_px"] = sd(1) * 1e3 / pitch_um;
-  unc["focal_length_um"] = sd(2) * 1e3;
+  unc[U::kPrincipalPointXUm] = sd(0) * 1e3;
+  unc[U::kPrincipalPointYUm] = sd(1) * 1e3;
+  unc[U::kPrincipalPointXPx] = sd(0) * 1e3 / pitch_um;
+  unc[U::kPrincipalPointYPx] = sd(1) * 1e3 / pitch_um;
+  unc[U::kFocalLengthUm] = sd(2) * 1e3;
   if (r.distortion_sigma_um.size() && r.camera.distortion_kind == camera::DistortionKind::kPolynomial) {
     json terms = json::array();
     const int nt = static_cast<int>(r.distortion_sigma_um.size() / 2);
@@ -138,9 +143,9 @@ json CalibrationJson(const CalibrationResult& r, const std::vector<CalibrationFr
                        {"term", camera::PolynomialDistortion::TermName(pi, pj)},
                        {"sigma_um", r.distortion_sigma_um[k]}});
     }
-    unc["distortion_coefficients"] = terms;
+    unc[U::kDistortionCoefficients] = terms;
   }
-  j["uncertainty"] = unc;
+  j[U::kBlock] = unc;
   json cov;
   cov["parameters"] = r.parameter_names;
   cov["units"] = "mm^2 for principal point and focal length; um^2 for the free distortion "
@@ -156,20 +161,20 @@ json CalibrationJson(const CalibrationResult& r, const std::vector<CalibrationFr
   if (r.refraction.estimated) {
     // Estimated from the stars (refraction_model.h): a property of the data set's site and
     // atmosphere, not of the camera; the camera above is what remains once it is modelled.
-    j["refraction"] = {{"model", "dzeta = A tan(zeta) + B tan^3(zeta), zenith shared by all frames"},
-                       {"zenith_ra_deg", r.refraction.ZenithRaDeg()},
-                       {"zenith_dec_deg", r.refraction.ZenithDecDeg()},
-                       {"zenith_sigma_deg", r.refraction.sigma_zenith_rad * kRadToDeg},
-                       {"a_arcsec", r.refraction.a_rad * kRadToArcsec},
-                       {"a_sigma_arcsec", r.refraction.sigma_a_rad * kRadToArcsec},
-                       {"b_arcsec", r.refraction.b_rad * kRadToArcsec},
-                       {"b_sigma_arcsec", r.refraction.sigma_b_rad * kRadToArcsec}};
+    j[R::kBlock] = {{R::kModel, "dzeta = A tan(zeta) + B tan^3(zeta), zenith shared by all frames"},
+                       {R::kZenithRaDeg, r.refraction.ZenithRaDeg()},
+                       {R::kZenithDecDeg, r.refraction.ZenithDecDeg()},
+                       {R::kZenithSigmaDeg, r.refraction.sigma_zenith_rad * kRadToDeg},
+                       {R::kAArcsec, r.refraction.a_rad * kRadToArcsec},
+                       {R::kASigmaArcsec, r.refraction.sigma_a_rad * kRadToArcsec},
+                       {R::kBArcsec, r.refraction.b_rad * kRadToArcsec},
+                       {R::kBSigmaArcsec, r.refraction.sigma_b_rad * kRadToArcsec}};
   }
   if (r.pixel_phase.estimated) {
     // Centroid bias of the measuring chain (pixel_phase.h), not part of the camera model.
-    j["pixel_phase"] = {{"model", "x_true = x + sum_k a_k sin(2 pi k (x - round(x))), y likewise"},
-                        {"x_sin_px", r.pixel_phase.x_sin_px}, {"x_sigma_px", r.pixel_phase.x_sigma_px},
-                        {"y_sin_px", r.pixel_phase.y_sin_px}, {"y_sigma_px", r.pixel_phase.y_sigma_px}};
+    j[P::kBlock] = {{P::kModel, "x_true = x + sum_k a_k sin(2 pi k (x - round(x))), y likewise"},
+                        {P::kXSinPx, r.pixel_phase.x_sin_px}, {P::kXSigmaPx, r.pixel_phase.x_sigma_px},
+                        {P::kYSinPx, r.pixel_phase.y_sin_px}, {P::kYSigmaPx, r.pixel_phase.y_sigma_px}};
   }
   json fit;
   fit["method"] = r.method;
@@ -200,9 +205,9 @@ json CalibrationJson(const CalibrationResult& r, const std::vector<CalibrationFr
   fit["series"] = series;
   if (!r.details.is_null()) fit["details"] = r.details;
   j["fit"] = fit;
-  j["temperature_model"] = {{"type", "none"},
-                            {"note", "temperature dependence is not fitted by this command; "
-                                     "x0, y0, f hold over the valid_for temperature range"}};
+  j[T::kBlock] = {{T::kType, T::kTypeNone},
+                {T::kNote, "temperature dependence is not fitted by this command; "
+                           "x0, y0, f hold over the valid_for temperature range"}};
   // Validity: temperatures and field covered by used stars.
   json valid;
   std::map<std::string, std::pair<double, double>> trange;

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "starcal/calibration/calibration_schema.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/json_reader.h"
 
@@ -14,17 +15,18 @@ std::string PixelText(const Eigen::Vector2d& p) { return fmt::format("({:.6g}, {
 
 CalibrationUncertainty UncertaintyFromJson(const nlohmann::json& calibration, const std::string& source) {
   CalibrationUncertainty u;
-  if (!calibration.contains("uncertainty")) return u;
+  namespace U = schema::uncertainty;
+  if (!calibration.contains(U::kBlock)) return u;
   const JsonReader reader(source);
-  const nlohmann::json& block = calibration["uncertainty"];
+  const nlohmann::json& block = calibration[U::kBlock];
   auto sigma = [&](const char* key) {
-    const double v = reader.Number(block, key, "uncertainty");
-    if (!(v >= 0) || !std::isfinite(v)) reader.Fail(std::string("uncertainty.") + key, "must be a finite number >= 0");
+    const double v = reader.Number(block, key, U::kBlock);
+    if (!(v >= 0) || !std::isfinite(v)) reader.Fail(JsonReader::Join(U::kBlock, key), "must be a finite number >= 0");
     return v;
   };
-  u.principal_point_x_px = sigma("principal_point_x_px");
-  u.principal_point_y_px = sigma("principal_point_y_px");
-  u.focal_length_um = sigma("focal_length_um");
+  u.principal_point_x_px = sigma(U::kPrincipalPointXPx);
+  u.principal_point_y_px = sigma(U::kPrincipalPointYPx);
+  u.focal_length_um = sigma(U::kFocalLengthUm);
   u.known = true;
   return u;
 }
@@ -39,8 +41,8 @@ Calibration Calibration::FromJson(const nlohmann::json& calibration, const std::
   c.source_ = source;
   c.camera_ = camera::CameraModelFromJson(calibration, source);
   c.uncertainty_ = UncertaintyFromJson(calibration, source);
-  c.temperature_law_ = TemperatureLaw::FromJson(calibration.value("temperature_model", nlohmann::json()), source);
-  c.colour_term_ = ColourTerm::FromJson(calibration.value("colour_model", nlohmann::json()), source);
+  c.temperature_law_ = TemperatureLaw::FromJson(calibration.value(schema::temperature_model::kBlock, nlohmann::json()), source);
+  c.colour_term_ = ColourTerm::FromJson(calibration.value(schema::colour_model::kBlock, nlohmann::json()), source);
   c.ground_models_ = GroundModelsFromJson(calibration, source);
   return c;
 }

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "starcal/calibration/calibration_schema.h"
 #include "starcal/camera/polynomial_distortion.h"
 #include "starcal/core/error.h"
 #include "starcal/core/json_reader.h"
@@ -13,7 +14,8 @@ namespace starcal {
 namespace {
 
 using camera::PolynomialDistortion;
-constexpr const char* kColourBlock = "colour_model";
+namespace C = schema::colour_model;
+constexpr const char* kColourBlock = C::kBlock;
 
 Eigen::VectorXd ReadField(const JsonReader& reader, const nlohmann::json& cls, const char* key, int terms,
                           const std::string& path) {
@@ -32,23 +34,23 @@ ColourTerm ColourTerm::FromJson(const nlohmann::json& block, const std::string& 
   ColourTerm term;
   if (block.is_null()) return term;
   if (!block.is_object()) reader.Fail(kColourBlock, "is not a JSON object");
-  const std::string type = block.contains("type") ? reader.String(block, "type", kColourBlock) : "none";
-  if (type == "none") return term;
-  if (type != "per_class_polynomial") reader.Fail("colour_model.type", "'" + type + "' is not supported");
+  const std::string type = block.contains(C::kType) ? reader.String(block, C::kType, kColourBlock) : C::kTypeNone;
+  if (type == C::kTypeNone) return term;
+  if (type != C::kTypePerClassPolynomial) reader.Fail(JsonReader::Join(kColourBlock, C::kType), "'" + type + "' is not supported");
   term.in_model = true;
-  term.degree = reader.Integer(block, "degree", kColourBlock);
+  term.degree = reader.Integer(block, C::kDegree, kColourBlock);
   if (term.degree < 0 || term.degree > PolynomialDistortion::kMaxDegree)
-    reader.Fail("colour_model.degree", fmt::format("{} is outside 0..{}", term.degree, PolynomialDistortion::kMaxDegree));
-  term.radius_mm = reader.Number(block, "normalisation_radius_mm", kColourBlock);
+    reader.Fail(JsonReader::Join(kColourBlock, C::kDegree), fmt::format("{} is outside 0..{}", term.degree, PolynomialDistortion::kMaxDegree));
+  term.radius_mm = reader.Number(block, C::kNormalisationRadiusMm, kColourBlock);
   if (!(term.radius_mm > 0) || !std::isfinite(term.radius_mm))
-    reader.Fail("colour_model.normalisation_radius_mm", "must be a positive number");
-  const nlohmann::json& classes = reader.Get(block, "classes", kColourBlock);
-  if (!classes.is_object()) reader.Fail("colour_model.classes", "is not a JSON object");
+    reader.Fail(JsonReader::Join(kColourBlock, C::kNormalisationRadiusMm), "must be a positive number");
+  const nlohmann::json& classes = reader.Get(block, C::kClasses, kColourBlock);
+  if (!classes.is_object()) reader.Fail(JsonReader::Join(kColourBlock, C::kClasses), "is not a JSON object");
   const int terms = PolynomialDistortion::NumTerms(term.degree);
   for (const auto& [name, cls] : classes.items()) {
-    const std::string path = "colour_model.classes." + name;
+    const std::string path = JsonReader::Join(JsonReader::Join(kColourBlock, C::kClasses), name);
     if (name.size() != 1) reader.Fail(path, "is not a one-letter spectral class");
-    term.classes[name[0]] = Field{ReadField(reader, cls, "du_um", terms, path), ReadField(reader, cls, "dv_um", terms, path)};
+    term.classes[name[0]] = Field{ReadField(reader, cls, C::kDuUm, terms, path), ReadField(reader, cls, C::kDvUm, terms, path)};
   }
   return term;
 }

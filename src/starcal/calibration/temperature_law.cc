@@ -3,20 +3,22 @@
 #include <algorithm>
 #include <cmath>
 
+#include "starcal/calibration/calibration_schema.h"
 #include "starcal/core/error.h"
 #include "starcal/core/json_reader.h"
 
 namespace starcal {
 namespace {
 
-constexpr const char* kTemperatureBlock = "temperature_model";
+namespace T = schema::temperature_model;
+constexpr const char* kTemperatureBlock = T::kBlock;
 
 std::vector<double> Coefficients(const JsonReader& reader, const nlohmann::json& block, const char* key) {
   const std::string path = JsonReader::Join(kTemperatureBlock, key);
-  const std::vector<double> c = reader.NumberArray(reader.Get(block, key, kTemperatureBlock), "coefficients", path);
-  if (c.empty()) reader.Fail(path + ".coefficients", "is empty");
+  const std::vector<double> c = reader.NumberArray(reader.Get(block, key, kTemperatureBlock), T::kCoefficients, path);
+  if (c.empty()) reader.Fail(JsonReader::Join(path, T::kCoefficients), "is empty");
   for (double v : c)
-    if (!std::isfinite(v)) reader.Fail(path + ".coefficients", "must be finite numbers");
+    if (!std::isfinite(v)) reader.Fail(JsonReader::Join(path, T::kCoefficients), "must be finite numbers");
   return c;
 }
 
@@ -36,21 +38,21 @@ TemperatureLaw TemperatureLaw::FromJson(const nlohmann::json& block, const std::
   TemperatureLaw law;
   if (block.is_null()) return law;
   if (!block.is_object()) reader.Fail(kTemperatureBlock, "is not a JSON object");
-  const std::string type = block.contains("type") ? reader.String(block, "type", kTemperatureBlock) : "none";
-  if (type == "none") return law;
-  if (type != "polynomial") reader.Fail("temperature_model.type", "'" + type + "' is not supported");
+  const std::string type = block.contains(T::kType) ? reader.String(block, T::kType, kTemperatureBlock) : T::kTypeNone;
+  if (type == T::kTypeNone) return law;
+  if (type != T::kTypePolynomial) reader.Fail(JsonReader::Join(kTemperatureBlock, T::kType), "'" + type + "' is not supported");
   law.in_model = true;
-  law.sensor = reader.String(block, "sensor", kTemperatureBlock);
-  law.reference_c = reader.Number(block, "reference_temperature_c", kTemperatureBlock);
-  if (!std::isfinite(law.reference_c)) reader.Fail("temperature_model.reference_temperature_c", "must be finite");
-  const Eigen::Vector2d range = reader.NumberPair(block, "valid_range_c", kTemperatureBlock);
+  law.sensor = reader.String(block, T::kSensor, kTemperatureBlock);
+  law.reference_c = reader.Number(block, T::kReferenceTemperatureC, kTemperatureBlock);
+  if (!std::isfinite(law.reference_c)) reader.Fail(JsonReader::Join(kTemperatureBlock, T::kReferenceTemperatureC), "must be finite");
+  const Eigen::Vector2d range = reader.NumberPair(block, T::kValidRangeC, kTemperatureBlock);
   if (!range.allFinite() || !(range[0] <= range[1]))
-    reader.Fail("temperature_model.valid_range_c", "must be [min, max] with finite min <= max");
+    reader.Fail(JsonReader::Join(kTemperatureBlock, T::kValidRangeC), "must be [min, max] with finite min <= max");
   law.min_c = range[0];
   law.max_c = range[1];
-  law.focal_length_mm = Coefficients(reader, block, "focal_length_mm");
-  law.principal_point_u_mm = Coefficients(reader, block, "principal_point_u_mm");
-  law.principal_point_v_mm = Coefficients(reader, block, "principal_point_v_mm");
+  law.focal_length_mm = Coefficients(reader, block, T::kFocalLengthMm);
+  law.principal_point_u_mm = Coefficients(reader, block, T::kPrincipalPointUMm);
+  law.principal_point_v_mm = Coefficients(reader, block, T::kPrincipalPointVMm);
   return law;
 }
 

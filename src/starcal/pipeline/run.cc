@@ -7,6 +7,7 @@
 #include "starcal/analysis/field_fill.h"
 #include "starcal/astrometry/utc_time.h"
 #include "starcal/calibrate/joint_calibration.h"
+#include "starcal/calibration/calibration_schema.h"
 #include "starcal/calibrate/stepwise_calibration.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
@@ -181,8 +182,8 @@ std::vector<calibrate::FrameReport> WithCalibrationOutcome(const std::vector<cal
 nlohmann::json RunResult::CalibrationJson(const nlohmann::json& provenance) const {
   nlohmann::json j = calibrate::CalibrationJson(calibration, frames, provenance);
   if (analyses && analyses->temperature_model)
-    j["temperature_model"] = analysis::TemperatureModelJson(*analyses->temperature_model);
-  if (analyses && analyses->colour_model) j["colour_model"] = *analyses->colour_model;
+    j[schema::temperature_model::kBlock] = analysis::TemperatureModelJson(*analyses->temperature_model);
+  if (analyses && analyses->colour_model) j[schema::colour_model::kBlock] = *analyses->colour_model;
   if (model_selection) j["fit"]["model_selection"] = calibrate::ModelSelectionJson(*model_selection);
   return j;
 }
