@@ -58,6 +58,22 @@ TEST(CalibrationTruth, StepwiseMeetsTheAcceptanceBounds) {
   ExpectCalibrationMeetsBounds(r, s);
 }
 
+TEST(CalibrationTruth, StepwiseCountsItsFreeParametersAtEveryDegree) {
+  // Per frame 3 angles, per series x0, y0, f, and the distortion's [du; dv] polynomial less the
+  // gauge fields inside it: degree 1 has 2 x 3 coefficients and 4 gauge fields (shift 2, scale,
+  // roll) -> 2 free; degree 3 has 2 x 10 and all 6 -> 14.
+  const auto s = MakeRotationSeries(OgvtTruth(), 12, 150, 0.3, 10.0, 5);
+  for (const auto& [degree, free_distortion] : {std::pair{1, 2}, std::pair{3, 14}}) {
+    StepwiseOptions o;
+    o.distortion_degree = degree;
+    const auto r = CalibrateStepwise(s.frames, s.truth.sensor, 124.9, o);
+    int used = 0;
+    for (const auto& f : r.frames) used += f.used ? 1 : 0;
+    EXPECT_EQ(used, 12) << "degree " << degree;
+    EXPECT_EQ(r.fit.parameters, 3 * used + 3 + free_distortion) << "degree " << degree;
+  }
+}
+
 TEST(CalibrationTruth, TwoIndependentSeriesRepeatWithinOneMicron) {
   const auto truth = OgvtTruth();
   const auto a = MakeRotationSeries(truth, 72, 300, 0.3, 10.0, 10);

@@ -11,6 +11,7 @@
 #include "starcal/calibrate/frame_fit.h"
 #include "starcal/calibrate/robust_stats.h"
 #include "starcal/camera/canonicalize.h"
+#include "starcal/camera/gauge.h"
 #include "starcal/camera/polynomial_distortion.h"
 #include "starcal/core/error.h"
 
@@ -334,7 +335,8 @@ CalibrationResult CalibrateStepwise(const std::vector<CalibrationFrame>& frames,
     nobs += fn;
   }
   FitStatistics& fit = result.fit;
-  const int nc = 2 * camera::PolynomialDistortion::NumTerms(options.distortion_degree) - 6;
+  // Free distortion coordinates: the polynomial space less the gauge fields in it (6; 4 at degree 1).
+  const int nc = camera::GaugeFixedPolynomial(options.distortion_degree, sensor).num_free();
   fit.observations = nobs;
   fit.rejected = rejected;
   fit.residuals = 2 * nobs;
