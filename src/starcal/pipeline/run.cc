@@ -7,6 +7,7 @@
 #include "starcal/analysis/field_fill.h"
 #include "starcal/astrometry/utc_time.h"
 #include "starcal/calibrate/joint_calibration.h"
+#include "starcal/calibration/calibration_schema.h"
 #include "starcal/calibrate/stepwise_calibration.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
@@ -171,7 +172,7 @@ std::vector<calibrate::FrameReport> WithCalibrationOutcome(const std::vector<cal
     if (k < 0) continue;
     out[i].solution = result.frames[k];
     if (!result.frames[k].used) {
-      out[i].status = "rejected";
+      out[i].status = calibrate::FrameStatus::kRejected;
       out[i].reason = result.frames[k].reason;
     }
   }
@@ -181,8 +182,8 @@ std::vector<calibrate::FrameReport> WithCalibrationOutcome(const std::vector<cal
 nlohmann::json RunResult::CalibrationJson(const nlohmann::json& provenance) const {
   nlohmann::json j = calibrate::CalibrationJson(calibration, frames, provenance);
   if (analyses && analyses->temperature_model)
-    j["temperature_model"] = analysis::TemperatureModelJson(*analyses->temperature_model);
-  if (analyses && analyses->colour_model) j["colour_model"] = *analyses->colour_model;
+    j[schema::temperature_model::kBlock] = analysis::TemperatureModelJson(*analyses->temperature_model);
+  if (analyses && analyses->colour_model) j[schema::colour_model::kBlock] = *analyses->colour_model;
   if (model_selection) j["fit"]["model_selection"] = calibrate::ModelSelectionJson(*model_selection);
   return j;
 }
@@ -204,7 +205,7 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
   out.focal_start_mm = MeanIdentifiedFocalLengthMm(identified, series::StartingFocalLengthMm(manifest.camera));
   if (!manifest.camera.focal_length_mm) {
     int n_identified = 0;
-    for (const auto& r : identified) n_identified += r.status == "ok" && r.identification.ok;
+    for (const auto& r : identified) n_identified += r.status == calibrate::FrameStatus::kOk && r.identification.ok;
     out.notes.push_back(n_identified ? fmt::format("focal length {:.2f} mm identified in {} frames",
                                                    out.focal_start_mm, n_identified)
                                      : "focal length not identified: no frame identified");
