@@ -98,9 +98,11 @@ TEST(ReportPage, FiguresNotesAndEscaping) {
   EXPECT_NE(page.find("2.1213"), std::string::npos);
   EXPECT_NE(page.find("4.1231"), std::string::npos);
   // Figures: fill map, K_f per frame, per series, RMS per frame and per exposure, attitude x2,
-  // vector fields x2, analysis CSV (pinhole: no distortion surfaces; joint: no per-frame fits).
-  EXPECT_EQ(s.figures, 10);
-  EXPECT_EQ(Count(page, "class=\"plot\""), 10u);
+  // vector fields x2 (pinhole: no distortion surfaces; joint: no per-frame fits). The analysis
+  // CSV is not one the figure registry knows (analysis_figures.h): its table only, no figure.
+  EXPECT_EQ(s.figures, 9);
+  EXPECT_EQ(Count(page, "class=\"plot\""), 9u);
+  EXPECT_EQ(page.find("fig-analysis-"), std::string::npos);
   EXPECT_NE(page.find("pinhole model): no Dx, Dy surfaces"), std::string::npos);
   EXPECT_NE(page.find("x0, y0, f per frame: not available (the joint method"), std::string::npos);
   EXPECT_NE(page.find("No accuracy.json"), std::string::npos);
