@@ -10,6 +10,7 @@
 
 #include "starcal/core/error.h"
 #include "starcal/image/image_io.h"
+#include "starcal/image/pixel_mask.h"
 #include "write_helpers.h"
 
 namespace starcal::image {
@@ -77,27 +78,31 @@ TEST(ReadFits, BadFiles) {
   const std::string header_only = Dir() + "/header_only.fits";
   testing::TruncateCopy(good, header_only, 400);
   ExpectInputError(header_only);
-  const std::string inf = Dir() + "/inf.fits";
-  testing::WriteTestFits(inf, -64, 0, 1, 8, 8, false, std::numeric_limits<float>::infinity());
-  ExpectInputError(inf, "infinite pixel value at (x=0, y=0)");
   const std::string garbage = Dir() + "/garbage.fits";
   testing::WriteBytes(garbage, "SIMPLE  = this is not a FITS header at all");
   ExpectInputError(garbage);
 }
 
-// A NaN is FITS's blank pixel: it is masked (set to the median of the other pixels), not an error.
-TEST(ReadFits, BlankNaNPixelIsMaskedWithTheMedian) {
-  const std::string nan = Dir() + "/nan.fits";
-  testing::WriteTestFits(nan, -32, 0, 1, 8, 8, false, std::numeric_limits<float>::quiet_NaN());
-  const Image image = ReadImage(nan);
-  std::vector<double> others;
-  for (int y = 0; y < 8; ++y)
-    for (int x = 0; x < 8; ++x)
-      if (x != 0 || y != 0) others.push_back(Pattern(x, y, 200));
-  std::sort(others.begin(), others.end());  // 63 values: the median is the 32nd
-  EXPECT_EQ(image.at(0, 0), others[31]);
-  EXPECT_EQ(image.MetadataText("MASKED_PIXELS").value(), "1");
-  EXPECT_EQ(image.at(3, 5), Pattern(3, 5, 200));
+// A NaN is FITS's blank pixel, an Inf is no value either: both are kept (detection masks them,
+// image/pixel_mask.h NonFinitePixels) and counted, not an error, and the other pixels are as written.
+// (Before issue 17 a NaN was replaced by the median and an Inf rejected the file.)
+TEST(ReadFits, NonFinitePixelsAreKeptAndCounted) {
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    const std::string path = Dir() + "/nonfinite.fits";
+    testing::WriteTestFits(path, -32, 0, 1, 8, 8, false, bad);
+    const Image image = ReadImage(path);
+    EXPECT_FALSE(std::isfinite(image.at(0, 0)));
+    EXPECT_EQ(image.MetadataText("MASKED_PIXELS").value(), "1");
+    EXPECT_EQ(image.at(3, 5), Pattern(3, 5, 200));
+    const PixelMask mask = NonFinitePixels(image);
+    EXPECT_EQ(mask.count(), 1);
+    EXPECT_TRUE(mask.at(0, 0));
+    EXPECT_FALSE(mask.at(1, 0));
+  }
+  // An image without one finite pixel is no image.
+  const std::string all = Dir() + "/all_nan.fits";
+  testing::WriteTestFits(all, -32, 0, 1, 1, 1, false, std::numeric_limits<float>::quiet_NaN());
+  ExpectInputError(all, "every pixel is blank");
 }
 
 TEST(WriteFits16, RoundTripKeepsPixelsAndKeywords) {

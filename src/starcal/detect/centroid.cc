@@ -158,7 +158,7 @@ Centroid FirstMomentCentroid(const StarWindow& w, double threshold_adu) {
   for (int yi = 0; yi < w.height; ++yi)
     for (int xi = 0; xi < w.width; ++xi) {
       const double v = w.value_adu[yi * w.width + xi];
-      if (v <= threshold_adu) continue;
+      if (v <= threshold_adu || !w.usable[yi * w.width + xi]) continue;  // saturated / masked: left out
       const double x = w.x0 + xi, y = w.y0 + yi;
       sum += v;
       sx += v * x;

@@ -11,7 +11,7 @@ namespace starcal::detect {
 struct StarWindow {
   int x0 = 0, y0 = 0, width = 0, height = 0;
   std::vector<double> value_adu;  // pixel minus background (ADU), row-major
-  std::vector<char> usable;       // 0 for pixels left out (saturated)
+  std::vector<char> usable;       // 0 for pixels left out (saturated, masked, outliers, other peaks)
   double noise_adu = 1.0;         // background noise per pixel (ADU, 1 sigma; read + sky)
   double gain_e_per_adu = 0.0;    // > 0: the star's own photon noise is added to the variance
   double value(int x, int y) const { return value_adu[(y - y0) * width + (x - x0)]; }
@@ -31,7 +31,8 @@ struct Centroid {
   bool ok = false;             // converged / enough signal
 };
 
-// First moment of the pixels whose value exceeds threshold_adu (the paper's energy centre).
+// First moment of the usable pixels whose value exceeds threshold_adu (the paper's energy
+// centre); saturated and masked pixels (usable 0) are left out, not clipped in.
 Centroid FirstMomentCentroid(const StarWindow& window, double threshold_adu);
 
 // Gaussian-weighted centroid iterated to its fixed point (window sigma `weight_sigma_px`),

@@ -8,6 +8,7 @@
 #include "starcal/detect/background.h"
 #include "starcal/detect/centroid.h"
 #include "starcal/detect/classify.h"
+#include "starcal/detect/masked_pixels.h"
 #include "starcal/detect/outliers.h"
 #include "starcal/detect/segment.h"
 #include "starcal/detect/internal/gaussian.h"
@@ -127,12 +128,10 @@ void BrightestNear(const image::Image& image, int* x, int* y) {
   *y = by;
 }
 
-}  // namespace
-
-std::vector<Detection> DetectStars(const image::Image& image, const DetectOptions& options, DetectSummary* summary_out) {
-  std::string error;
-  if (!options.IsValid(&error)) throw OptionsError("DetectOptions: " + error);
-  if (image.empty()) throw OptionsError("DetectStars: empty image");
+// DetectStars on an image whose masked pixels (`mask`, null: none) were filled
+// (FillMaskedPixels): they are left out of every centroid window.
+std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptions& options,
+                                    const image::PixelMask* mask, DetectSummary* summary_out) {
   DetectSummary summary;
   summary.width_px = image.width_px();
   summary.height_px = image.height_px();
@@ -205,8 +204,10 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
           !StarBesideHotPixel(image, px, py, radius - 1, level, options.threshold_sigma * noise,
                               options.hot_pixel_neighbour_ratio, &star_x, &star_y)) {
         ++summary.hot_pixels;
+        summary.hot_pixel_candidates.push_back({px, py});
         continue;
       }
+      summary.hot_pixel_candidates.push_back({px, py});
       hot_x = px;
       hot_y = py;
       px = star_x;
@@ -234,6 +235,14 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
           flags |= kFlagSaturated;
         }
       }
+    if (mask != nullptr) {
+      for (int y = window.y0; y <= y1; ++y)
+        for (int x = window.x0; x <= x1; ++x)
+          if (mask->at(x, y)) {
+            window.usable[(y - window.y0) * window.width + (x - window.x0)] = 0;
+            flags |= kFlagMaskedPixel;
+          }
+    }
     if (hot_x >= window.x0 && hot_x <= x1 && hot_y >= window.y0 && hot_y <= y1) {
       window.usable[(hot_y - window.y0) * window.width + (hot_x - window.x0)] = 0;
       flags |= kFlagOutlierMasked;
@@ -266,7 +275,9 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     Centroid fit = PsfFitCentroid(window, moment.x_px, moment.y_px, sigma_guess, moment.flux_adu);
     // Hot pixels and cosmic-ray hits beside the star: masked against the fitted model, refitted.
     for (int round = 0; round < 3 && options.outlier_sigma > 0 && fit.ok; ++round) {
-      if (MaskOutlierPixels(fit, options.outlier_sigma, options.outlier_relative, &window) == 0) break;
+      if (MaskOutlierPixels(fit, options.outlier_sigma, options.outlier_relative, &window,
+                            &summary.hot_pixel_candidates) == 0)
+        break;
       flags |= kFlagOutlierMasked;
       const Centroid refit = PsfFitCentroid(window, fit.x_px, fit.y_px, fit.psf_sigma_px, fit.flux_adu);
       if (!refit.ok) break;
@@ -277,6 +288,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     const double width_px = fit.ok ? fit.psf_sigma_px : moment.psf_sigma_px;
     if (width_px < options.hot_pixel_min_sigma_px && !(flags & kFlagSaturated)) {
       ++summary.hot_pixels;
+      summary.hot_pixel_candidates.push_back({px, py});
       continue;
     }
     Detection d;
@@ -350,6 +362,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     summary.elongated += (d.flags & kFlagElongated) != 0;
     summary.not_star += (d.flags & kFlagNotStar) != 0;
     summary.outlier_masked += (d.flags & kFlagOutlierMasked) != 0;
+    summary.masked_pixel_stars += (d.flags & kFlagMaskedPixel) != 0;
   }
   if (summary.saturated_fraction > options.max_saturated_fraction) {
     summary.usable = false;
@@ -361,8 +374,47 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
                                         : "too few stars: " + std::to_string(summary.stars) + " detected, need " +
                                               std::to_string(options.min_stars_usable);
   }
-  if (summary_out != nullptr) *summary_out = summary;
+  if (summary_out != nullptr) *summary_out = std::move(summary);
   return kept;
+}
+
+}  // namespace
+
+std::vector<Detection> DetectStars(const image::Image& image, const DetectOptions& options, DetectSummary* summary_out,
+                                   const image::PixelMask* bad_pixels) {
+  std::string error;
+  if (!options.IsValid(&error)) throw OptionsError("DetectOptions: " + error);
+  if (image.empty()) throw OptionsError("DetectStars: empty image");
+  const bool given = bad_pixels != nullptr && !bad_pixels->empty();
+  if (given && (bad_pixels->width_px() != image.width_px() || bad_pixels->height_px() != image.height_px()))
+    throw OptionsError("DetectStars: bad-pixel mask of " + std::to_string(bad_pixels->width_px()) + " x " +
+                       std::to_string(bad_pixels->height_px()) + " px for an image of " +
+                       std::to_string(image.width_px()) + " x " + std::to_string(image.height_px()));
+  // The pixels to mask: the given ones and, in float data, the non-finite ones (FITS blanks).
+  image::PixelMask non_finite = image::NonFinitePixels(image);
+  const long long non_finite_count = non_finite.count();
+  const image::PixelMask* mask = given ? bad_pixels : nullptr;
+  if (non_finite_count > 0) {
+    if (given) non_finite.Add(*bad_pixels);
+    mask = &non_finite;
+  }
+  if (mask == nullptr) return DetectFilled(image, options, nullptr, summary_out);  // the usual case: no copy
+  DetectSummary summary;
+  std::vector<Detection> found;
+  const double fraction = double(mask->count()) / (double(image.width_px()) * image.height_px());
+  if (fraction > options.max_masked_fraction) {
+    summary.width_px = image.width_px();
+    summary.height_px = image.height_px();
+    summary.usable = false;
+    summary.reason = "masked: " + std::to_string(static_cast<int>(std::lround(100 * fraction))) +
+                     "% of the pixels are masked (bad-pixel mask, hot-pixel map, NaN/Inf values)";
+  } else {
+    found = DetectFilled(FillMaskedPixels(image, *mask), options, mask, &summary);
+  }
+  summary.masked_pixels = mask->count();
+  summary.non_finite_pixels = non_finite_count;
+  if (summary_out != nullptr) *summary_out = std::move(summary);
+  return found;
 }
 
 }  // namespace starcal::detect

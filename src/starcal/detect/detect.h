@@ -5,6 +5,7 @@
 #include "starcal/detect/detect_options.h"
 #include "starcal/detect/detection.h"
 #include "starcal/image/image.h"
+#include "starcal/image/pixel_mask.h"
 
 namespace starcal::detect {
 
@@ -15,6 +16,14 @@ namespace starcal::detect {
 // SPEC section 3, flux in ADU, sigma_px the Cramer-Rao bound of the PSF fit. `summary` (may be
 // null) gets counts and whether the frame is usable (an empty, cloudy or saturated frame is
 // reported there, not thrown). Throws OptionsError when options are invalid or image is empty.
-std::vector<Detection> DetectStars(const image::Image& image, const DetectOptions& options, DetectSummary* summary);
+// Masked pixels: those of `bad_pixels` (null or empty: none; else of the image's size, or
+// OptionsError) and the non-finite pixels of float data. They are filled from their unmasked
+// neighbours in a working copy (detect/masked_pixels.h: a copy of the frame, made only when
+// some pixel is masked) so that the background, threshold, components and peaks never see
+// them, and left out of every centroid (PSF fit, windowed, first moment); a star whose window
+// held some is measured from the other pixels and flagged kFlagMaskedPixel. A frame with more
+// than options.max_masked_fraction of its pixels masked is reported unusable ("masked: ...").
+std::vector<Detection> DetectStars(const image::Image& image, const DetectOptions& options, DetectSummary* summary,
+                                   const image::PixelMask* bad_pixels = nullptr);
 
 }  // namespace starcal::detect

@@ -48,6 +48,7 @@ bool DetectOptions::IsValid(std::string* error) const {
   if (min_stars_usable < 0) return fail("min_stars_usable must be >= 0");
   if (!(max_saturated_fraction >= 0 && max_saturated_fraction <= 1)) return fail("max_saturated_fraction must be in [0, 1]");
   if (max_stars < 0) return fail("max_stars must be >= 0");
+  if (!(max_masked_fraction >= 0 && max_masked_fraction <= 1)) return fail("max_masked_fraction must be in [0, 1]");
   return true;
 }
 

@@ -1,8 +1,14 @@
 #pragma once
 // Options and per-frame summary of star detection.
 #include <string>
+#include <vector>
 
 namespace starcal::detect {
+
+// A pixel position (column, row), SPEC section 3.
+struct PixelXY {
+  int x_px = 0, y_px = 0;
+};
 
 // How the reported energy centre of each star is measured.
 enum class CentroidMethod {
@@ -64,6 +70,9 @@ struct DetectOptions {
   double max_saturated_fraction = 0.5;
   // Keep at most this many stars, the highest-flux ones; 0 = all.
   int max_stars = 0;
+  // A frame with more than this fraction of its pixels masked (bad-pixel mask, hot-pixel map,
+  // non-finite values) is reported unusable.
+  double max_masked_fraction = 0.5;
 
   bool IsValid(std::string* error) const;
 };
@@ -93,6 +102,16 @@ struct DetectSummary {
   int not_star = 0;                    // flagged kFlagNotStar among them (detect/classify.h)
   int outlier_masked = 0;              // flagged kFlagOutlierMasked among them
   double psf_fwhm_px = 0.0;            // the frame's point-source FWHM (NaN: too few clean stars)
+  // Masked pixels (detect/detect.h): all of them (the given mask and the non-finite pixels), the
+  // non-finite ones among them, and the stars flagged kFlagMaskedPixel.
+  long long masked_pixels = 0;
+  long long non_finite_pixels = 0;
+  int masked_pixel_stars = 0;
+  // Single-pixel events of this frame, candidates of a series hot-pixel map
+  // (pipeline/hot_pixel_map.h): peaks rejected as hot pixels (neighbours below
+  // hot_pixel_neighbour_ratio, or narrower than hot_pixel_min_sigma_px), hits masked beside a
+  // star, and pixels masked as outliers of a star's fit. Cosmic-ray tracks are not included.
+  std::vector<PixelXY> hot_pixel_candidates;
   bool usable = true;
   std::string reason;                  // why not usable (empty when usable)
 };

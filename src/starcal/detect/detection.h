@@ -21,6 +21,9 @@ enum DetectionFlags : uint32_t {
   // Pixels of the fit window that the fitted PSF could not explain (a hot pixel or cosmic-ray
   // hit beside the star, detect/outliers.h) were masked and the star refitted without them.
   kFlagOutlierMasked = 1u << 6,
+  // The star's window held masked pixels (the bad-pixel mask, the series hot-pixel map or
+  // non-finite values, detect/detect.h): it was measured from its other pixels.
+  kFlagMaskedPixel = 1u << 7,
 };
 
 // One measured star image, pixel coordinates per SPEC section 3 (0-based, pixel centres at

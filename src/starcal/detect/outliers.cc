@@ -21,7 +21,8 @@ void PixelFractions(int first, int count, double c, double s, std::vector<double
 
 }  // namespace
 
-int MaskOutlierPixels(const Centroid& fit, double k_sigma, double relative, StarWindow* w) {
+int MaskOutlierPixels(const Centroid& fit, double k_sigma, double relative, StarWindow* w,
+                      std::vector<PixelXY>* masked_pixels) {
   if (!fit.ok || !(fit.psf_sigma_px > 0)) return 0;
   std::vector<double> gx, gy;
   PixelFractions(w->x0, w->width, fit.x_px, fit.psf_sigma_px, &gx);
@@ -38,6 +39,7 @@ int MaskOutlierPixels(const Centroid& fit, double k_sigma, double relative, Star
       if (excess > k_sigma * std::sqrt(noise2 + star * inv_gain) && excess > relative * star) {
         w->usable[k] = 0;
         ++masked;
+        if (masked_pixels != nullptr) masked_pixels->push_back({w->x0 + xi, w->y0 + yi});
       }
     }
   return masked;

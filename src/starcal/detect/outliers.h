@@ -2,7 +2,10 @@
 // Pixels of a star's fit window that its fitted PSF model cannot explain: a hot pixel or a
 // cosmic-ray hit beside the star (issue 17). Left in, one such pixel pulls a least-squares
 // centroid by far more than its noise; masked, the fit sees the star alone.
+#include <vector>
+
 #include "starcal/detect/centroid.h"
+#include "starcal/detect/detect_options.h"
 #include "starcal/image/image.h"
 
 namespace starcal::detect {
@@ -11,8 +14,10 @@ namespace starcal::detect {
 // `fit` (background + flux x pixel-integrated Gaussian) by more than k_sigma x their noise
 // (sqrt(noise^2 + star / gain), as the fit weights them) and by more than `relative` x the
 // model's star value there (so that a real PSF a little unlike a Gaussian keeps its core).
-// Only excesses count: hot pixels and cosmic rays add charge. Returns the number masked.
-int MaskOutlierPixels(const Centroid& fit, double k_sigma, double relative, StarWindow* window);
+// Only excesses count: hot pixels and cosmic rays add charge. Returns the number masked; their
+// frame positions are appended to `masked` when it is not null.
+int MaskOutlierPixels(const Centroid& fit, double k_sigma, double relative, StarWindow* window,
+                      std::vector<PixelXY>* masked = nullptr);
 
 // A star beside a hot pixel or cosmic-ray hit at (hot_x, hot_y) that outshines it (the peak
 // found was the hit): the brightest other pixel within radius_px (Chebyshev) that stands more

@@ -150,7 +150,7 @@ Image ReadFits(const std::string& path) {
       fits_read_pix(closer.file, TFLOAT, first_pixel, n, nullptr, image.f32_row(0), &any_null, &status);
     }
     if (status != 0) throw InputError(path, "cannot read FITS pixels (truncated or corrupt?): " + FitsStatusText(status));
-    internal::MaskBlankPixels(path, &image);
+    internal::CountBlankPixels(path, &image);
     image.metadata()["FORMAT"] = "fits";
     image.metadata()["BITPIX"] = std::to_string(bitpix);
     return image;

@@ -1,7 +1,9 @@
 #pragma once
 // Reading images from files (FITS, TIFF, PNG, JPEG) and writing 16-bit FITS.
 // Every reader throws InputError(path, reason) on bad input (missing, truncated or corrupt
-// file, wrong magic, zero size, unsupported bit depth or layout, NaN/Inf pixels); none crashes.
+// file, wrong magic, zero size, unsupported bit depth or layout, no finite pixel); none crashes.
+// Non-finite pixels of float data (NaN, the FITS blank; +-Inf) are kept and counted in the
+// metadata key MASKED_PIXELS; detection masks them.
 #include <string>
 
 #include "starcal/image/image.h"
