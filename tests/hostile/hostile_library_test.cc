@@ -16,6 +16,7 @@
 #include "starcal/core/output_set.h"
 #include "starcal/image/image.h"
 #include "starcal/image/image_budget.h"
+#include "starcal/image/image_io.h"
 #include "starcal/series/detections_csv.h"
 #include "starcal/series/manifest.h"
 #include "starcal/series/manifest_keys.h"
@@ -128,11 +129,31 @@ TEST_F(HostileLibrary, WhatStarcalWritesReadsBackStrictly) {
   EXPECT_EQ(written["provenance_note"], m["provenance_note"]);
 }
 
-TEST_F(HostileLibrary, SpecKeysNotImplementedYetAreRefusedByName) {
+// camera.bad_pixel_mask (issue 17): read relative to the manifest, of the sensor's size, its
+// non-zero pixels bad; a missing file or a wrong size is one line naming the key and the file.
+TEST_F(HostileLibrary, BadPixelMaskIsReadAndCheckedAgainstTheSensor) {
+  Write("det.csv", "x_px,y_px,flux\n1,2,3\n");
   nlohmann::json m = MinimalManifest();
   m["camera"]["bad_pixel_mask"] = "mask.fits";
+  EXPECT_EQ(ProblemOf([&] { series::ParseManifest(m.dump(), "m.json", dir_); }).rfind("m.json: camera.bad_pixel_mask: '" + dir_ + "/mask.fits'", 0), 0u);
+  image::Image small(100, 80, image::PixelFormat::kUint16);
+  image::WriteFits16(dir_ + "/mask.fits", small);
   EXPECT_EQ(ProblemOf([&] { series::ParseManifest(m.dump(), "m.json", dir_); }),
-            "m.json: camera.bad_pixel_mask: is not supported by this version of starcal yet");
+            "m.json: camera.bad_pixel_mask: '" + dir_ + "/mask.fits': bad-pixel mask is 100 x 80 px, the camera 1024 x 768");
+  image::Image mask(1024, 768, image::PixelFormat::kUint16);
+  mask.set(3, 4, 1);
+  mask.set(1023, 767, 65535);
+  image::WriteFits16(dir_ + "/mask.fits", mask);
+  const series::Manifest read = series::ParseManifest(m.dump(), "m.json", dir_);
+  ASSERT_NE(read.camera.bad_pixel_mask, nullptr);
+  EXPECT_EQ(read.camera.bad_pixel_mask->count(), 2);
+  EXPECT_TRUE(read.camera.bad_pixel_mask->at(3, 4));
+  EXPECT_TRUE(read.camera.bad_pixel_mask->at(1023, 767));
+  EXPECT_FALSE(read.camera.bad_pixel_mask->at(4, 3));
+  // Written back relative to the folder, and read again.
+  const nlohmann::json written = series::ManifestToJson(read, dir_);
+  EXPECT_EQ(written["camera"]["bad_pixel_mask"], "mask.fits");
+  EXPECT_EQ(series::ParseManifest(written.dump(), "w.json", dir_).camera.bad_pixel_mask->count(), 2);
 }
 
 TEST_F(HostileLibrary, ImageBudgetIsCheckedWithoutOverflow) {

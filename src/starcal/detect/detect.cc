@@ -162,8 +162,7 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
     ComponentPeaks(image, background, c, options.threshold_sigma, &peaks);
   }
 
-  const int radius = options.window_radius_px > 0 ? options.window_radius_px
-                                                  : std::max(3, static_cast<int>(std::ceil(1.5 * options.fwhm_guess_px)) + 1);
+  const int radius = WindowRadiusPx(options);
   const double sigma_guess = options.fwhm_guess_px / kFwhmPerSigma;
   // Gain: the option, else the image's GAIN keyword (e/ADU, as written by the renderer and by
   // most camera software), else unknown (0).

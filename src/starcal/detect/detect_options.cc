@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include "starcal/detect/detect_options.h"
@@ -50,6 +51,11 @@ bool DetectOptions::IsValid(std::string* error) const {
   if (max_stars < 0) return fail("max_stars must be >= 0");
   if (!(max_masked_fraction >= 0 && max_masked_fraction <= 1)) return fail("max_masked_fraction must be in [0, 1]");
   return true;
+}
+
+int WindowRadiusPx(const DetectOptions& options) {
+  return options.window_radius_px > 0 ? options.window_radius_px
+                                      : std::max(3, static_cast<int>(std::ceil(1.5 * options.fwhm_guess_px)) + 1);
 }
 
 }  // namespace starcal::detect

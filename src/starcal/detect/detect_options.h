@@ -77,6 +77,10 @@ struct DetectOptions {
   bool IsValid(std::string* error) const;
 };
 
+// Half-size (px) of a star's centroid window: window_radius_px, else max(3, ceil(1.5 x
+// fwhm_guess_px) + 1).
+int WindowRadiusPx(const DetectOptions& options);
+
 // What happened on one frame. `usable` false with a one-line `reason` means the caller should
 // skip the frame (empty, cloudy, all saturated), not that anything failed.
 struct DetectSummary {

@@ -106,7 +106,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
         return r;
       }
       detect::DetectSummary summary;
-      dets = detect::DetectStars(img, opt.detection, &summary);
+      dets = detect::DetectStars(img, opt.detection, &summary, m.camera.bad_pixel_mask.get());
       if (!summary.usable) {
         r.status = "unusable";
         r.reason = name + ": " + summary.reason;

@@ -165,8 +165,16 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
   if (m.camera.pixel_pitch_um > 1000) cam.Fail("pixel_pitch_um", fmt::format("{} um is not a pixel pitch (over 1 mm)", m.camera.pixel_pitch_um));
   if (cam.Has("focal_length_range_mm") && cam.Has("focal_length_mm"))
     cam.Fail("focal_length_range_mm", "conflicts with 'focal_length_mm' (give one of them)");
-  // SPEC keys this version does not implement yet: refused rather than ignored.
-  if (cam.Has("bad_pixel_mask")) cam.Fail("bad_pixel_mask", "is not supported by this version of starcal yet");
+  if (cam.Has("bad_pixel_mask")) {  // a FITS or PNG of the sensor's size, non-zero where bad
+    m.camera.bad_pixel_mask_path = Resolve(folder, cam.String("bad_pixel_mask"));
+    CheckFrameFile(cam, "bad_pixel_mask", m.camera.bad_pixel_mask_path);
+    try {
+      m.camera.bad_pixel_mask = std::make_shared<const image::PixelMask>(
+          image::ReadPixelMask(m.camera.bad_pixel_mask_path, m.camera.width_px, m.camera.height_px));
+    } catch (const InputError& e) {  // named by key and file: "m.json: camera.bad_pixel_mask: 'f' ..."
+      cam.Fail("bad_pixel_mask", fmt::format("'{}': {}", m.camera.bad_pixel_mask_path, e.problem()));
+    }
+  }
   auto check_focal = [&](const char* key, double f_mm) {
     if (!(f_mm > 0 && f_mm <= 100000))  // a 100 m focal length is no star camera
       cam.Fail(key, fmt::format("{} mm is outside (0, 100000] mm", f_mm));
@@ -315,6 +323,8 @@ json ManifestToJson(const Manifest& m, const std::string& folder) {
                  {"pixel_pitch_um", m.camera.pixel_pitch_um},
                  {"parity", ParityName(m.camera.parity)}};
   if (m.camera.focal_length_mm) j["camera"]["focal_length_mm"] = *m.camera.focal_length_mm;
+  if (!m.camera.bad_pixel_mask_path.empty())
+    j["camera"]["bad_pixel_mask"] = RelativeTo(m.camera.bad_pixel_mask_path, folder);
   if (m.camera.focal_length_range_mm)
     j["camera"]["focal_length_range_mm"] = {m.camera.focal_length_range_mm->first,
                                             m.camera.focal_length_range_mm->second};

@@ -15,6 +15,7 @@
 #include "starcal/core/rotation.h"
 #include "starcal/detect/detection.h"
 #include "starcal/image/image.h"
+#include "starcal/image/pixel_mask.h"
 
 namespace starcal::series {
 
@@ -32,6 +33,10 @@ struct CameraSpec {
   // focal_length_range_mm [min, max] (mm): identification searches this range.
   std::optional<std::pair<double, double>> focal_length_range_mm;
   Parity parity = Parity::kAuto;
+  // camera.bad_pixel_mask (SPEC section 4): the mask file (absolute; empty when not given) and
+  // its bad pixels, read with the manifest (null when not given).
+  std::string bad_pixel_mask_path;
+  std::shared_ptr<const image::PixelMask> bad_pixel_mask;
 };
 
 // Fields of view (deg, full angle across the sensor width) identification searches when the
