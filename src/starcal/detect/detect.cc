@@ -173,7 +173,8 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
   }
   std::vector<Detection> detections;
   detections.reserve(peaks.size());
-  StarWindow window;
+  StarWindow window, completed;
+  std::vector<char> other_peak;  // window pixels nearer another peak of the component
   for (size_t peak_index = 0; peak_index < peaks.size(); ++peak_index) {
     if (peak_index + kPrefetchAhead < peaks.size()) {
       const Peak& ahead = peaks[peak_index + kPrefetchAhead];
@@ -182,7 +183,7 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
     const Peak& peak = peaks[peak_index];
     int px = peak.x, py = peak.y;
     BrightestNear(image, &px, &py);
-    const double level = background.LevelAt(px, py), noise = background.NoiseAt(px, py);
+    double level = background.LevelAt(px, py), noise = background.NoiseAt(px, py);
     // Hot pixel or cosmic ray: a peak without the neighbours any PSF wider than a pixel has.
     double peak_value = image.at(px, py) - level;
     double neighbours = 0;
@@ -214,40 +215,72 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
       peak_value = image.at(px, py) - level;
     }
     uint32_t flags = peak.blended ? kFlagBlended : kFlagNone;
-    window.x0 = std::max(0, px - radius);
-    window.y0 = std::max(0, py - radius);
-    const int x1 = std::min(image.width_px() - 1, px + radius), y1 = std::min(image.height_px() - 1, py + radius);
-    if (window.x0 != px - radius || window.y0 != py - radius || x1 != px + radius || y1 != py + radius) flags |= kFlagEdge;
-    window.width = x1 - window.x0 + 1;
-    window.height = y1 - window.y0 + 1;
-    window.noise_adu = noise;
-    window.gain_e_per_adu = gain_e_per_adu;
-    window.value_adu.resize(window.width * window.height);
-    window.usable.assign(window.width * window.height, 1);
-    for (int y = window.y0; y <= y1; ++y)
-      for (int x = window.x0; x <= x1; ++x) {
-        const int k = (y - window.y0) * window.width + (x - window.x0);
-        const double v = image.at(x, y);
-        window.value_adu[k] = v - level;
-        if (v >= saturation - 0.5) {
-          window.usable[k] = 0;
-          flags |= kFlagSaturated;
+    int x1 = 0, y1 = 0;
+    // The window of half-size r around (cx, cy): values less the background; saturated, masked
+    // and hit pixels left out (usable 0). Returns the flags it sets.
+    auto fill_window = [&](int cx, int cy, int r) {
+      uint32_t set = kFlagNone;
+      window.x0 = std::max(0, cx - r);
+      window.y0 = std::max(0, cy - r);
+      x1 = std::min(image.width_px() - 1, cx + r);
+      y1 = std::min(image.height_px() - 1, cy + r);
+      if (window.x0 != cx - r || window.y0 != cy - r || x1 != cx + r || y1 != cy + r) set |= kFlagEdge;
+      window.width = x1 - window.x0 + 1;
+      window.height = y1 - window.y0 + 1;
+      window.noise_adu = noise;
+      window.gain_e_per_adu = gain_e_per_adu;
+      window.value_adu.resize(window.width * window.height);
+      window.usable.assign(window.width * window.height, 1);
+      for (int y = window.y0; y <= y1; ++y)
+        for (int x = window.x0; x <= x1; ++x) {
+          const int k = (y - window.y0) * window.width + (x - window.x0);
+          const double v = image.at(x, y);
+          window.value_adu[k] = v - level;
+          if (v >= saturation - 0.5) {
+            window.usable[k] = 0;
+            set |= kFlagSaturated;
+          }
         }
+      if (mask != nullptr) {
+        for (int y = window.y0; y <= y1; ++y)
+          for (int x = window.x0; x <= x1; ++x)
+            if (mask->at(x, y)) {
+              window.usable[(y - window.y0) * window.width + (x - window.x0)] = 0;
+              set |= kFlagMaskedPixel;
+            }
       }
-    if (mask != nullptr) {
+      if (hot_x >= window.x0 && hot_x <= x1 && hot_y >= window.y0 && hot_y <= y1) {
+        window.usable[(hot_y - window.y0) * window.width + (hot_x - window.x0)] = 0;
+        set |= kFlagOutlierMasked;
+      }
+      return set;
+    };
+    uint32_t window_flags = fill_window(px, py, radius);
+    // A saturated core: its brightest pixel is any of a plateau, so the window is centred on the
+    // plateau's middle and widened by its extent (the fit sees the unsaturated ring all round).
+    for (int round = 0; round < 2 && (window_flags & kFlagSaturated); ++round) {
+      long long sx = 0, sy = 0, n = 0;
       for (int y = window.y0; y <= y1; ++y)
         for (int x = window.x0; x <= x1; ++x)
-          if (mask->at(x, y)) {
-            window.usable[(y - window.y0) * window.width + (x - window.x0)] = 0;
-            flags |= kFlagMaskedPixel;
-          }
+          if (image.at(x, y) >= saturation - 0.5) { sx += x; sy += y; ++n; }
+      const int cx = static_cast<int>(std::lround(double(sx) / n)), cy = static_cast<int>(std::lround(double(sy) / n));
+      int extent = 0;
+      for (int y = window.y0; y <= y1; ++y)
+        for (int x = window.x0; x <= x1; ++x)
+          if (image.at(x, y) >= saturation - 0.5) extent = std::max({extent, std::abs(x - cx), std::abs(y - cy)});
+      const int r = radius + extent;
+      if (cx == px && cy == py && r == x1 - px && r == y1 - py) break;
+      px = cx;
+      py = cy;
+      level = background.LevelAt(px, py);
+      noise = background.NoiseAt(px, py);
+      window_flags = fill_window(px, py, r);
     }
-    if (hot_x >= window.x0 && hot_x <= x1 && hot_y >= window.y0 && hot_y <= y1) {
-      window.usable[(hot_y - window.y0) * window.width + (hot_x - window.x0)] = 0;
-      flags |= kFlagOutlierMasked;
-    }
+    flags |= window_flags;
     // Deblending: pixels nearer to another peak of the same component are left out.
+    other_peak.clear();
     if (peak.group >= 0) {
+      other_peak.assign(window.width * window.height, 0);
       for (size_t other = peak.group; other < peaks.size() && peaks[other].group == peak.group; ++other) {
         if (other == peak_index) continue;
         const int ox = peaks[other].x, oy = peaks[other].y;
@@ -259,6 +292,7 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
               const int k = (y - window.y0) * window.width + (x - window.x0);
               window.usable[k] = 0;
               window.value_adu[k] = 0.0;
+              other_peak[k] = 1;
             }
           }
       }
@@ -309,12 +343,27 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
         d.y_px = fit.y_px;
       }
     }
+    // The moment centroids weigh every pixel: the ones left out take the fitted model's values.
+    const StarWindow* moment_window = &window;
+    if (options.centroid != CentroidMethod::kPsfFit && fit.ok &&
+        (flags & (kFlagSaturated | kFlagMaskedPixel | kFlagOutlierMasked))) {
+      completed = window;
+      CompleteWithModel(fit, other_peak, &completed);
+      moment_window = &completed;
+      if (options.centroid == CentroidMethod::kFirstMoment) {
+        const Centroid whole = FirstMomentCentroid(completed, options.centroid_threshold_sigma * noise);
+        if (whole.ok) {
+          d.x_px = whole.x_px;
+          d.y_px = whole.y_px;
+        }
+      }
+    }
     if (options.centroid == CentroidMethod::kWindowed) {
       // Window sigma: the PSF's (with the pixel's 1/12 px^2), but at least 1.2 px, since a narrower
       // window samples too coarsely and the centroid acquires an S-curve (0.045 px at FWHM 1.5).
       const double psf_sigma = fit.ok ? std::sqrt(fit.psf_sigma_px * fit.psf_sigma_px + 1.0 / 12.0) : sigma_guess;
       const double weight_sigma = std::max(psf_sigma, kWindowedMinSigmaPx);
-      const Centroid windowed = WindowedCentroid(window, fit.ok ? fit.x_px : moment.x_px, fit.ok ? fit.y_px : moment.y_px, weight_sigma);
+      const Centroid windowed = WindowedCentroid(*moment_window, fit.ok ? fit.x_px : moment.x_px, fit.ok ? fit.y_px : moment.y_px, weight_sigma);
       if (windowed.ok) {
         d.x_px = windowed.x_px;
         d.y_px = windowed.y_px;

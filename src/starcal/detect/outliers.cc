@@ -45,6 +45,20 @@ int MaskOutlierPixels(const Centroid& fit, double k_sigma, double relative, Star
   return masked;
 }
 
+void CompleteWithModel(const Centroid& fit, const std::vector<char>& keep_out, StarWindow* w) {
+  if (!fit.ok || !(fit.psf_sigma_px > 0)) return;
+  std::vector<double> gx, gy;
+  PixelFractions(w->x0, w->width, fit.x_px, fit.psf_sigma_px, &gx);
+  PixelFractions(w->y0, w->height, fit.y_px, fit.psf_sigma_px, &gy);
+  for (int yi = 0; yi < w->height; ++yi)
+    for (int xi = 0; xi < w->width; ++xi) {
+      const int k = yi * w->width + xi;
+      if (w->usable[k] || (!keep_out.empty() && keep_out[k])) continue;
+      w->value_adu[k] = fit.background_adu + fit.flux_adu * gx[xi] * gy[yi];
+      w->usable[k] = 1;
+    }
+}
+
 bool StarBesideHotPixel(const image::Image& image, int hot_x, int hot_y, int radius_px, double level_adu,
                         double min_excess_adu, double neighbour_ratio, int* star_x, int* star_y) {
   const int width = image.width_px(), height = image.height_px();

@@ -19,6 +19,12 @@ namespace starcal::detect {
 int MaskOutlierPixels(const Centroid& fit, double k_sigma, double relative, StarWindow* window,
                       std::vector<PixelXY>* masked = nullptr);
 
+// Gives the pixels left out of `window` (usable 0: saturated, masked, outliers), except those
+// marked in `keep_out` (e.g. nearer another peak; empty: none), the value of the model of `fit`
+// and marks them usable. The moment centroids weigh every pixel of the window, so a hole would
+// pull them (~0.15-0.3 px for one pixel beside the core); the PSF fit itself never needs this.
+void CompleteWithModel(const Centroid& fit, const std::vector<char>& keep_out, StarWindow* window);
+
 // A star beside a hot pixel or cosmic-ray hit at (hot_x, hot_y) that outshines it (the peak
 // found was the hit): the brightest other pixel within radius_px (Chebyshev) that stands more
 // than min_excess_adu above level_adu and whose 4 neighbours, the hit left out, average at
