@@ -123,6 +123,49 @@ TEST_F(Cli, MalformedManifestsNameTheFileAndTheKey) {
   (void)det;
 }
 
+// A minimal FITS image (BITPIX 8) of width x height px, all zero, written by hand.
+std::string TinyFits(int width, int height) {
+  std::string header;
+  auto card = [&](const std::string& text) { header += text + std::string(80 - text.size(), ' '); };
+  card("SIMPLE  =                    T");
+  card("BITPIX  =                    8");
+  card("NAXIS   =                    2");
+  char line[81];
+  std::snprintf(line, sizeof line, "NAXIS1  = %20d", width);
+  card(line);
+  std::snprintf(line, sizeof line, "NAXIS2  = %20d", height);
+  card(line);
+  card("END");
+  header.resize(2880, ' ');
+  std::string data(static_cast<size_t>(width) * height, '\0');
+  data.resize((data.size() + 2879) / 2880 * 2880, '\0');
+  return header + data;
+}
+
+// camera.bad_pixel_mask of another size than the sensor: exit 1 and one line naming the mask
+// file and both sizes, before any work, for detect and calibrate alike.
+TEST_F(Cli, BadPixelMaskOfTheWrongSizeIsAOneLineError) {
+  const fs::path out = dir_ / "out";
+  Write("d.csv", "x_px,y_px,flux\n1,2,3\n");
+  const std::string mask = Write("mask.fits", TinyFits(10, 12));
+  const std::string m = Write("m.json", R"({"camera": {"width_px": 1024, "height_px": 768, "pixel_pitch_um": 6.9,
+      "focal_length_mm": 35.0, "bad_pixel_mask": "mask.fits"},
+      "frames": [{"id": "a", "time_utc": "2020-01-01T00:00:00Z", "detections": "d.csv"}]})");
+  for (const char* command : {"detect", "calibrate"}) {
+    const Outcome o = RunStarcal(std::string(command) + " " + m + " --out " + out.string());
+    EXPECT_EQ(o.exit_code, 1) << command << ": " << o.err;
+    EXPECT_EQ(Lines(o.err), 1) << o.err;
+    EXPECT_NE(o.err.find(mask), std::string::npos) << o.err;
+    EXPECT_NE(o.err.find("bad-pixel mask is 10 x 12 px, the camera 1024 x 768"), std::string::npos) << o.err;
+    EXPECT_FALSE(fs::exists(out / "detect.json"));
+    EXPECT_FALSE(fs::exists(out / "calibration.json"));
+  }
+  // The right size is read (all zero: nothing masked) and detect passes the frame through.
+  std::ofstream(mask, std::ios::binary) << TinyFits(1024, 768);
+  const Outcome o = RunStarcal("detect " + m + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(o.exit_code, 0) << o.err;
+}
+
 TEST_F(Cli, CorruptCatalogueIsAnError) {
   const fs::path out = dir_ / "out";
   Write("d.csv", "x_px,y_px,flux\n1,2,3\n");

@@ -8,3 +8,6 @@ starcal_test(test_pipeline_run
 starcal_test(test_pipeline_hints
   SOURCES hints_test.cc
   DEPS starcal_pipeline starcal_sim)
+starcal_test(test_pipeline_hot_pixels
+  SOURCES hot_pixel_series_test.cc
+  DEPS starcal_pipeline)
