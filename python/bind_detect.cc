@@ -84,7 +84,26 @@ py::dict SummaryToPython(const detect::DetectSummary& s) {
   d["hot_pixels"] = s.hot_pixels, d["low_snr"] = s.low_snr, d["stars"] = s.stars, d["saturated"] = s.saturated;
   d["edge"] = s.edge, d["blended"] = s.blended, d["elongated"] = s.elongated;
   d["usable"] = s.usable, d["reason"] = s.reason;
+  d["masked_pixels"] = s.masked_pixels, d["non_finite_pixels"] = s.non_finite_pixels;
+  d["masked_pixel_stars"] = s.masked_pixel_stars;
   return d;
+}
+
+// A bad-pixel mask from a 2-D array of the image's shape (any numeric or bool dtype), non-zero
+// where a pixel is bad; None gives an empty mask.
+image::PixelMask MaskFromArray(const py::object& mask, int width, int height) {
+  if (mask.is_none()) return image::PixelMask();
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(mask);
+  if (!a) throw OptionsError("mask: expected a 2-D numpy array");
+  if (a.ndim() != 2 || a.shape(0) != height || a.shape(1) != width)
+    throw OptionsError("mask: shape " + ShapeText(a) + ", the image's (" + std::to_string(height) + ", " +
+                       std::to_string(width) + ")");
+  image::PixelMask out(width, height);
+  const double* v = a.data();
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      if (v[static_cast<size_t>(y) * width + x] != 0.0) out.Set(x, y);
+  return out;
 }
 
 }  // namespace
@@ -212,31 +231,36 @@ void BindDetect(py::module_& m) {
       "Raises InputError (an OSError) for a missing or unreadable file.");
   m.def(
       "detect",
-      [](const py::object& image, const py::object& metadata, bool summary, const py::kwargs& kwargs) -> py::object {
+      [](const py::object& image, const py::object& metadata, bool summary, const py::object& mask,
+         const py::kwargs& kwargs) -> py::object {
         if (!py::isinstance<py::array>(image))
           throw OptionsError("image: expected a 2-D numpy array, got " +
                              std::string(py::str(image.get_type().attr("__name__"))));
         const py::array pixels = py::reinterpret_borrow<py::array>(image);  // kept alive: the view's pixels
         const detect::DetectOptions options = DetectOptionsFromKwargs(kwargs);
         const image::Image img = ImageFromArray(pixels, metadata, "image");
+        const image::PixelMask bad_pixels = MaskFromArray(mask, img.width_px(), img.height_px());
         std::vector<detect::Detection> dets;
         detect::DetectSummary s;
         {
           py::gil_scoped_release release;
-          dets = detect::DetectStars(img, options, &s);
+          dets = detect::DetectStars(img, options, &s, &bad_pixels);
         }
         py::dict out = DetectionsToPython(dets);
         if (summary) return py::make_tuple(out, SummaryToPython(s));
         return std::move(out);
       },
       py::arg("image"), py::kw_only(), py::arg("metadata") = py::none(), py::arg("summary") = false,
+      py::arg("mask") = py::none(),
       "Finds and centroids the stars of a 2-D image array (rows, columns) of dtype uint16 or float32 (viewed "
       "without a copy when C-contiguous) or uint8 (widened into a copy), as `starcal detect` does on a frame. "
       "Returns a dict of equal-length numpy arrays x_px, y_px (column, row; 0-based, pixel centres at "
       "integers), flux (ADU), snr, fwhm_px, sigma_px (1-sigma per axis), flags (uint32: 1 saturated, 2 edge, "
-      "4 blended, 8 hot pixel, 16 elongated), sorted by decreasing flux; with summary=True a tuple (that dict, "
+      "4 blended, 8 hot pixel, 16 elongated, 32 not star, 64 outlier masked, 128 masked pixel in the window), sorted by decreasing flux; with summary=True a tuple (that dict, "
       "a dict of the frame's counts, background, and whether it is usable, with the reason). metadata: the "
-      "file keywords of read_image (GAIN and SATURATE are used unless gain/saturation_adu are given). Options "
+      "file keywords of read_image (GAIN and SATURATE are used unless gain/saturation_adu are given). mask: an "
+      "optional 2-D array of the image's shape, non-zero where a pixel is bad (as camera.bad_pixel_mask): such "
+      "pixels, and NaN/Inf pixels of float32 data, never enter a centroid. Options "
       "(keywords): centroid ('psf', 'windowed', 'moment'), threshold_sigma, fwhm_px, gain (e/ADU), min_snr, "
       "max_stars, and the other fields of detect::DetectOptions by name (background_tile_px, "
       "background_clip_sigma, min_component_px, max_component_px, window_radius_px, centroid_threshold_sigma, "

@@ -104,3 +104,29 @@ def test_bad_images_raise_clear_errors():
     # An empty (flat) frame is not an error: no stars, reported unusable in the summary.
     dets, summary = starcal.detect(img, summary=True)
     assert len(dets["x_px"]) == 0 and not summary["usable"] and summary["reason"]
+
+
+def test_mask_keeps_a_hot_pixel_out_of_the_centroid():
+    """A pixel set hot beside a star and marked in `mask` leaves the centroid as on the clean frame with that mask."""
+    rng = np.random.default_rng(4)
+    h, w = 200, 240
+    yy, xx = np.mgrid[0:h, 0:w]
+    image = rng.normal(1000.0, 10.0, (h, w))
+    stars = [(60.3, 50.7), (150.6, 120.2), (200.1, 160.9), (40.8, 150.4), (120.5, 40.1), (180.2, 60.6)]
+    for x, y in stars:
+        image += 20000.0 * np.exp(-((xx - x) ** 2 + (yy - y) ** 2) / (2 * 0.9 ** 2))
+    clean = image.astype(np.float32)
+    hot = clean.copy()
+    mask = np.zeros((h, w), dtype=bool)
+    for x, y in stars:
+        hot[int(round(y)) + 1, int(round(x)) + 1] += 30000.0
+        mask[int(round(y)) + 1, int(round(x)) + 1] = True
+    ref, s0 = starcal.detect(clean, mask=mask, fwhm_px=2.1, summary=True)
+    got, s1 = starcal.detect(hot, mask=mask, fwhm_px=2.1, summary=True)
+    assert len(got["x_px"]) == len(stars) == len(ref["x_px"])
+    np.testing.assert_allclose(got["x_px"], ref["x_px"], atol=1e-9)
+    np.testing.assert_allclose(got["y_px"], ref["y_px"], atol=1e-9)
+    assert s1["masked_pixels"] == len(stars)
+    assert all(int(f) & 128 for f in got["flags"])
+    with pytest.raises(ValueError):
+        starcal.detect(clean, mask=np.zeros((5, 5)))
