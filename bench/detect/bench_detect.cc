@@ -2,6 +2,8 @@
 #include <benchmark/benchmark.h>
 
 
+#include <random>
+
 #include "starcal/detect/detect.h"
 #include "starcal/image/render.h"
 #include "ogvt_frame.h"
@@ -32,6 +34,48 @@ void BM_DetectStars(benchmark::State& state) {
   state.counters["stars"] = static_cast<double>(stars);
   state.SetLabel(starcal::detect::CentroidMethodName(options.centroid));
 }
+// The same frame with a bad-pixel mask of 500 pixels (the series hot-pixel map's size on a
+// 20 Mpx sensor; range(0) = 1) or an empty mask (range(0) = 0): the cost of the masked path
+// (a copy of the frame with the masked pixels filled, mask lookups in the star windows).
+void BM_DetectStarsMasked(benchmark::State& state) {
+  const starcal::image::Image& frame = Frame();
+  starcal::detect::DetectOptions options;
+  options.fwhm_guess_px = 2.0;
+  options.gain_e_per_adu = 1.0;
+  starcal::image::PixelMask mask(frame.width_px(), frame.height_px());
+  std::mt19937 rng(5);
+  for (int i = 0; i < 500 * state.range(0); ++i) mask.Set(rng() % frame.width_px(), rng() % frame.height_px());
+  size_t stars = 0;
+  for (auto _ : state) {
+    const auto found = starcal::detect::DetectStars(frame, options, nullptr, &mask);
+    stars = found.size();
+    benchmark::DoNotOptimize(found.data());
+  }
+  state.counters["stars"] = static_cast<double>(stars);
+  state.SetLabel(state.range(0) ? "psf-fit, 500 masked pixels" : "psf-fit, empty mask");
+}
+BENCHMARK(BM_DetectStarsMasked)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The 500-pixel mask on a frame handed over (DetectStars(Image&&), as the pipeline does after
+// reading a file): masked pixels filled in place, no copy (the copy is made outside the timing).
+void BM_DetectStarsMaskedInPlace(benchmark::State& state) {
+  starcal::detect::DetectOptions options;
+  options.fwhm_guess_px = 2.0;
+  options.gain_e_per_adu = 1.0;
+  starcal::image::PixelMask mask(Frame().width_px(), Frame().height_px());
+  std::mt19937 rng(5);
+  for (int i = 0; i < 500; ++i) mask.Set(rng() % Frame().width_px(), rng() % Frame().height_px());
+  for (auto _ : state) {
+    state.PauseTiming();
+    starcal::image::Image frame = Frame();
+    state.ResumeTiming();
+    const auto found = starcal::detect::DetectStars(std::move(frame), options, nullptr, &mask);
+    benchmark::DoNotOptimize(found.data());
+  }
+  state.SetLabel("psf-fit, 500 masked pixels, in place");
+}
+BENCHMARK(BM_DetectStarsMaskedInPlace)->Unit(benchmark::kMillisecond);
+
 BENCHMARK(BM_DetectStars)
     ->Arg(static_cast<int>(CentroidMethod::kPsfFit))
     ->Arg(static_cast<int>(CentroidMethod::kWindowed))

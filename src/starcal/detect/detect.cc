@@ -428,8 +428,12 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
 
 }  // namespace
 
-std::vector<Detection> DetectStars(const image::Image& image, const DetectOptions& options, DetectSummary* summary_out,
-                                   const image::PixelMask* bad_pixels) {
+namespace {
+
+// DetectStars with the frame given by reference (`owned` null: copied when pixels are masked)
+// or handed over (`owned` == &image: masked pixels filled in place, no copy).
+std::vector<Detection> DetectMasked(const image::Image& image, image::Image* owned, const DetectOptions& options,
+                                    DetectSummary* summary_out, const image::PixelMask* bad_pixels) {
   std::string error;
   if (!options.IsValid(&error)) throw OptionsError("DetectOptions: " + error);
   if (image.empty()) throw OptionsError("DetectStars: empty image");
@@ -446,7 +450,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     if (given) non_finite.Add(*bad_pixels);
     mask = &non_finite;
   }
-  if (mask == nullptr) return DetectFilled(image, options, nullptr, summary_out);  // the usual case: no copy
+  if (mask == nullptr) return DetectFilled(image, options, nullptr, summary_out);  // the usual case
   DetectSummary summary;
   std::vector<Detection> found;
   const double fraction = double(mask->count()) / (double(image.width_px()) * image.height_px());
@@ -456,6 +460,9 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     summary.usable = false;
     summary.reason = "masked: " + std::to_string(static_cast<int>(std::lround(100 * fraction))) +
                      "% of the pixels are masked (bad-pixel mask, hot-pixel map, NaN/Inf values)";
+  } else if (owned != nullptr && !owned->is_view()) {
+    FillMaskedPixelsInPlace(*mask, owned);
+    found = DetectFilled(*owned, options, mask, &summary);
   } else {
     found = DetectFilled(FillMaskedPixels(image, *mask), options, mask, &summary);
   }
@@ -463,6 +470,18 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   summary.non_finite_pixels = non_finite_count;
   if (summary_out != nullptr) *summary_out = std::move(summary);
   return found;
+}
+
+}  // namespace
+
+std::vector<Detection> DetectStars(const image::Image& image, const DetectOptions& options, DetectSummary* summary_out,
+                                   const image::PixelMask* bad_pixels) {
+  return DetectMasked(image, nullptr, options, summary_out, bad_pixels);
+}
+
+std::vector<Detection> DetectStars(image::Image&& image, const DetectOptions& options, DetectSummary* summary_out,
+                                   const image::PixelMask* bad_pixels) {
+  return DetectMasked(image, &image, options, summary_out, bad_pixels);
 }
 
 }  // namespace starcal::detect

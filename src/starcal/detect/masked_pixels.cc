@@ -23,38 +23,47 @@ double UnmaskedMedian(const image::Image& image, const image::PixelMask& mask) {
 
 }  // namespace
 
-image::Image FillMaskedPixels(const image::Image& image, const image::PixelMask& mask) {
-  const int width = image.width_px(), height = image.height_px();
-  image::Image out(width, height, image.format());
-  for (int y = 0; y < height; ++y) {
-    if (image.is_integer()) {
-      std::memcpy(out.u16_row(y), image.u16_row(y), width * sizeof(uint16_t));
-    } else {
-      std::memcpy(out.f32_row(y), image.f32_row(y), width * sizeof(float));
-    }
-  }
-  out.metadata() = image.metadata();
+void FillMaskedPixelsInPlace(const image::PixelMask& mask, image::Image* image) {
+  const int width = image->width_px(), height = image->height_px();
   double frame_median = 0.0;
   bool frame_median_known = false;
   std::vector<double> near;
+  // Only unmasked pixels are read, so the values written never feed another masked pixel.
   for (const auto& [x, y] : mask.Pixels()) {
     near.clear();
     for (int v = std::max(0, y - 2); v <= std::min(height - 1, y + 2); ++v)
       for (int u = std::max(0, x - 2); u <= std::min(width - 1, x + 2); ++u)
-        if (!mask.at(u, v)) near.push_back(image.at(u, v));
+        if (!mask.at(u, v)) near.push_back(image->at(u, v));
     double value;
     if (near.size() >= 3) {
       std::nth_element(near.begin(), near.begin() + near.size() / 2, near.end());
       value = near[near.size() / 2];
     } else {
       if (!frame_median_known) {
-        frame_median = UnmaskedMedian(image, mask);
+        frame_median = UnmaskedMedian(*image, mask);
         frame_median_known = true;
       }
       value = frame_median;
     }
-    out.set(x, y, value);
+    image->set(x, y, value);
   }
+}
+
+image::Image FillMaskedPixels(const image::Image& image, const image::PixelMask& mask) {
+  const int width = image.width_px(), height = image.height_px();
+  // An owning image is copied in one pass; a view's pixels are copied into a new image.
+  image::Image out = image.is_view() ? image::Image(width, height, image.format()) : image;
+  if (image.is_view()) {
+    for (int y = 0; y < height; ++y) {
+      if (image.is_integer()) {
+        std::memcpy(out.u16_row(y), image.u16_row(y), width * sizeof(uint16_t));
+      } else {
+        std::memcpy(out.f32_row(y), image.f32_row(y), width * sizeof(float));
+      }
+    }
+    out.metadata() = image.metadata();
+  }
+  FillMaskedPixelsInPlace(mask, &out);
   return out;
 }
 

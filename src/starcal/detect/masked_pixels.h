@@ -13,4 +13,7 @@ namespace starcal::detect {
 // are at least 3 of them, else to the median of a sample of the frame's unmasked pixels.
 image::Image FillMaskedPixels(const image::Image& image, const image::PixelMask& mask);
 
+// The same in place, on an image owning its pixels (not a view): no copy of the frame.
+void FillMaskedPixelsInPlace(const image::PixelMask& mask, image::Image* image);
+
 }  // namespace starcal::detect

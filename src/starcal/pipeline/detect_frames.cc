@@ -56,7 +56,7 @@ FramePass DetectOne(const series::Manifest& m, const series::FrameSpec& f, const
       r.summary.stars = static_cast<int>(series::ReadDetectionsCsv(f.detections_path).size());
       r.detections_path = f.detections_path;
     } else {
-      const image::Image img = image::ReadImage(f.image_path);
+      image::Image img = image::ReadImage(f.image_path);
       r.summary.width_px = img.width_px();
       r.summary.height_px = img.height_px();
       if (img.width_px() != m.camera.width_px || img.height_px() != m.camera.height_px) {
@@ -64,7 +64,7 @@ FramePass DetectOne(const series::Manifest& m, const series::FrameSpec& f, const
         r.reason = fmt::format("{}: image is {} x {} px, the manifest's camera {} x {}", f.image_path,
                                img.width_px(), img.height_px(), m.camera.width_px, m.camera.height_px);
       } else {
-        pass.found = detect::DetectStars(img, options, &r.summary, mask);
+        pass.found = detect::DetectStars(std::move(img), options, &r.summary, mask);  // masked in place
         pass.detected = true;
         if (!r.summary.usable) {
           r.status = "unusable";

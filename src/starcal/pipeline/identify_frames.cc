@@ -106,7 +106,10 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
         return r;
       }
       detect::DetectSummary summary;
-      dets = detect::DetectStars(img, opt.detection, &summary, m.camera.bad_pixel_mask.get());
+      const image::PixelMask* bad_pixels = m.camera.bad_pixel_mask.get();
+      dets = source == series::FrameStarsSource::kImageFile
+                 ? detect::DetectStars(std::move(read), opt.detection, &summary, bad_pixels)  // masked in place
+                 : detect::DetectStars(img, opt.detection, &summary, bad_pixels);
       if (!summary.usable) {
         r.status = "unusable";
         r.reason = name + ": " + summary.reason;
