@@ -216,8 +216,8 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
     }
     uint32_t flags = peak.blended ? kFlagBlended : kFlagNone;
     int x1 = 0, y1 = 0;
-    // The window of half-size r around (cx, cy): values less the background; saturated, masked
-    // and hit pixels left out (usable 0). Returns the flags it sets.
+    // The window of half-size r around (cx, cy): values less the background; saturated and
+    // masked pixels left out (usable 0). Returns the flags it sets.
     auto fill_window = [&](int cx, int cy, int r) {
       uint32_t set = kFlagNone;
       window.x0 = std::max(0, cx - r);
@@ -248,10 +248,6 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
               window.usable[(y - window.y0) * window.width + (x - window.x0)] = 0;
               set |= kFlagMaskedPixel;
             }
-      }
-      if (hot_x >= window.x0 && hot_x <= x1 && hot_y >= window.y0 && hot_y <= y1) {
-        window.usable[(hot_y - window.y0) * window.width + (hot_x - window.x0)] = 0;
-        set |= kFlagOutlierMasked;
       }
       return set;
     };
@@ -299,6 +295,13 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
     }
     const Centroid moment = FirstMomentCentroid(window, options.centroid_threshold_sigma * noise);
     if (!moment.ok) continue;
+    // The hit beside the star: left out of the fit. (It stays in the starting moment: left out of
+    // that as well, the second pixel of a cosmic-ray track pulled one star of the outlier test
+    // 1 px off.)
+    if (hot_x >= window.x0 && hot_x <= x1 && hot_y >= window.y0 && hot_y <= y1) {
+      window.usable[(hot_y - window.y0) * window.width + (hot_x - window.x0)] = 0;
+      flags |= kFlagOutlierMasked;
+    }
     // Cosmic-ray track: several pixels on a line, no width across it (a star's is >= 0.5 px).
     if (!(flags & kFlagSaturated) && moment.pixels >= 5 && moment.axis_ratio >= 3.0 &&
         moment.minor_sigma_px < options.cosmic_max_width_px) {
