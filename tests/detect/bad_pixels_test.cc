@@ -16,19 +16,7 @@ namespace {
 
 using testing::Nearest;
 
-image::RenderOptions MaskCamera() {
-  image::RenderOptions o;
-  o.width_px = 640;
-  o.height_px = 640;
-  o.fwhm_px = 2.0;
-  o.sky_e_per_px = 50;
-  o.read_noise_e = 8;
-  o.gain_e_per_adu = 1.0;
-  o.bias_adu = 100;
-  o.full_well_e = 60000;
-  o.seed = 5;
-  return o;
-}
+image::RenderOptions MaskCamera() { return testing::NoisyCamera(640, 640, 2.0, 5); }
 
 // Stars on a 32 px grid, SNR 50 .. 400.
 std::vector<image::RenderStar> MaskStars(const image::RenderOptions& camera) {

@@ -17,19 +17,7 @@ namespace {
 
 using testing::Nearest;
 
-image::RenderOptions Camera(uint64_t seed) {
-  image::RenderOptions o;
-  o.width_px = 800;
-  o.height_px = 800;
-  o.fwhm_px = 2.0;
-  o.sky_e_per_px = 50;
-  o.read_noise_e = 8;
-  o.gain_e_per_adu = 1.0;
-  o.bias_adu = 100;
-  o.full_well_e = 60000;
-  o.seed = seed;
-  return o;
-}
+image::RenderOptions Camera(uint64_t seed) { return testing::NoisyCamera(800, 800, 2.0, seed); }
 
 struct Shift {
   double max_px = 0, rms_px = 0;

@@ -61,6 +61,20 @@ std::vector<image::RenderStar> GridStars(const image::RenderOptions& o, double s
   return stars;
 }
 
+image::RenderOptions NoisyCamera(int width_px, int height_px, double fwhm_px, uint64_t seed) {
+  image::RenderOptions o;
+  o.width_px = width_px;
+  o.height_px = height_px;
+  o.fwhm_px = fwhm_px;
+  o.sky_e_per_px = 50;
+  o.read_noise_e = 8;
+  o.gain_e_per_adu = 1.0;
+  o.bias_adu = 100;
+  o.full_well_e = 60000;
+  o.seed = seed;
+  return o;
+}
+
 int Nearest(const std::vector<Detection>& detections, double x_px, double y_px, double max_distance_px) {
   int best = -1;
   double best_distance = max_distance_px;

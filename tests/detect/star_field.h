@@ -26,6 +26,10 @@ double FluxForSnr(double snr, double x_px, double y_px, const image::RenderOptio
 std::vector<image::RenderStar> GridStars(const image::RenderOptions& options, double spacing_px, double flux_e,
                                          unsigned seed);
 
+// A rendered camera with OG-VT-like noise: read noise 8 e, sky 50 e per pixel, gain 1 e/ADU,
+// bias 100 ADU, full well 60000 e, PSF FWHM fwhm_px, noise seed `seed`.
+image::RenderOptions NoisyCamera(int width_px, int height_px, double fwhm_px, uint64_t seed);
+
 // Index of the detection nearest to (x, y) within max_distance_px, or -1.
 int Nearest(const std::vector<Detection>& detections, double x_px, double y_px, double max_distance_px);
 

@@ -9,5 +9,5 @@ starcal_test(test_pipeline_hints
   SOURCES hints_test.cc
   DEPS starcal_pipeline starcal_sim)
 starcal_test(test_pipeline_hot_pixels
-  SOURCES hot_pixel_series_test.cc
-  DEPS starcal_pipeline)
+  SOURCES hot_pixel_series_test.cc ../detect/star_field.cc
+  DEPS starcal_pipeline Eigen3::Eigen)

@@ -19,6 +19,7 @@
 #include "starcal/image/render.h"
 #include "starcal/pipeline/detect_frames.h"
 #include "starcal/series/detections_csv.h"
+#include "../detect/star_field.h"
 
 namespace starcal::pipeline {
 namespace {
@@ -28,32 +29,7 @@ namespace fs = std::filesystem;
 constexpr int kFrames = 24;
 constexpr double kHotFraction = 500.0 / 20e6;  // 500 per 20 Mpx
 
-image::RenderOptions SeriesCamera(uint64_t seed) {
-  image::RenderOptions o;
-  o.width_px = 2048;
-  o.height_px = 2048;
-  o.fwhm_px = 2.0;
-  o.sky_e_per_px = 50;
-  o.read_noise_e = 8;
-  o.gain_e_per_adu = 1.0;
-  o.bias_adu = 100;
-  o.full_well_e = 60000;
-  o.seed = seed;
-  return o;
-}
-
-// Index of the detection nearest (x, y) within max_px, or -1.
-int NearestDetection(const std::vector<detect::Detection>& d, double x, double y, double max_px) {
-  int best = -1;
-  for (size_t i = 0; i < d.size(); ++i) {
-    const double r = std::hypot(d[i].x_px - x, d[i].y_px - y);
-    if (r < max_px) {
-      max_px = r;
-      best = static_cast<int>(i);
-    }
-  }
-  return best;
-}
+image::RenderOptions SeriesCamera(uint64_t seed) { return detect::testing::NoisyCamera(2048, 2048, 2.0, seed); }
 
 struct Shift {
   double max_px = 0, sum2 = 0;
@@ -162,10 +138,10 @@ TEST(HotPixelMap, RecoversStaticHotPixelsOfAMovingSkySeries) {
       for (size_t j = 0; j < truth[f].size() && isolated; ++j)
         if (j != i && std::hypot(truth[f][j].x_px - s.x_px, truth[f][j].y_px - s.y_px) < 12) isolated = false;
       if (!isolated) continue;
-      const int a = NearestDetection(clean_found[f], s.x_px, s.y_px, 1.0);
+      const int a = detect::testing::Nearest(clean_found[f], s.x_px, s.y_px, 1.0);
       if (a < 0 || !(clean_found[f][a].snr >= 50)) continue;
-      const int b = NearestDetection(mapped, s.x_px, s.y_px, 1.0);
-      const int c = NearestDetection(hit_found[f], s.x_px, s.y_px, 1.0);
+      const int b = detect::testing::Nearest(mapped, s.x_px, s.y_px, 1.0);
+      const int c = detect::testing::Nearest(hit_found[f], s.x_px, s.y_px, 1.0);
       ASSERT_GE(b, 0) << "frame " << f << " lost the star at " << s.x_px << ", " << s.y_px;
       const detect::Detection& ref = clean_found[f][a];
       with_map.Add(std::hypot(mapped[b].x_px - ref.x_px, mapped[b].y_px - ref.y_px));
