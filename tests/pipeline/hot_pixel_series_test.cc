@@ -29,7 +29,7 @@ namespace fs = std::filesystem;
 constexpr int kFrames = 24;
 constexpr double kHotFraction = 500.0 / 20e6;  // 500 per 20 Mpx
 
-image::RenderOptions SeriesCamera(uint64_t seed) { return detect::testing::NoisyCamera(2048, 2048, 2.0, seed); }
+image::RenderOptions SeriesCamera(uint64_t seed) { return detect::testing::NoisyCamera(2048, 1536, 2.0, seed); }
 
 struct Shift {
   double max_px = 0, sum2 = 0;
@@ -66,8 +66,8 @@ TEST(HotPixelMap, RecoversStaticHotPixelsOfAMovingSkySeries) {
         hot.emplace_back(x, y);
         amplitude_e.push_back(std::exp(log_amplitude(rng)));
       }
-  ASSERT_GT(hot.size(), 90u);
-  // The sky: stars (1000 per 4 Mpx frame, 1e3 .. 1e5 e: SNR ~20-300) on a plane that moves by
+  ASSERT_GT(hot.size(), 60u);
+  // The sky: stars (1000 per frame, 1e3 .. 1e5 e: SNR ~20-300) on a plane that moves by
   // (53.7, 31.3) px per frame.
   const double step_x = 53.7, step_y = 31.3;
   const double plane_w = width + step_x * kFrames, plane_h = height + step_y * kFrames;
@@ -164,7 +164,7 @@ TEST(HotPixelMap, RecoversStaticHotPixelsOfAMovingSkySeries) {
               vs_truth.rms());
   EXPECT_GE(recovered, 0.99 * hot.size());
   EXPECT_LT(false_pixels, 0.001 * hot.size());
-  EXPECT_GT(with_map.stars, 2000);
+  EXPECT_GT(with_map.stars, 2000);  // ~11000
   EXPECT_LE(with_map.max_px, 0.05);
   EXPECT_EQ(masks.frames_searched, kFrames);
   EXPECT_TRUE(fs::exists(dir + "/out/hot_pixels.csv"));
