@@ -8,6 +8,7 @@
 #include "starcal/detect/background.h"
 #include "starcal/detect/centroid.h"
 #include "starcal/detect/classify.h"
+#include "starcal/detect/masked_pixels.h"
 #include "starcal/detect/outliers.h"
 #include "starcal/detect/segment.h"
 #include "starcal/detect/internal/gaussian.h"
@@ -127,12 +128,10 @@ void BrightestNear(const image::Image& image, int* x, int* y) {
   *y = by;
 }
 
-}  // namespace
-
-std::vector<Detection> DetectStars(const image::Image& image, const DetectOptions& options, DetectSummary* summary_out) {
-  std::string error;
-  if (!options.IsValid(&error)) throw OptionsError("DetectOptions: " + error);
-  if (image.empty()) throw OptionsError("DetectStars: empty image");
+// DetectStars on an image whose masked pixels (`mask`, null: none) were filled
+// (FillMaskedPixels): they are left out of every centroid window.
+std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptions& options,
+                                    const image::PixelMask* mask, DetectSummary* summary_out) {
   DetectSummary summary;
   summary.width_px = image.width_px();
   summary.height_px = image.height_px();
@@ -163,8 +162,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     ComponentPeaks(image, background, c, options.threshold_sigma, &peaks);
   }
 
-  const int radius = options.window_radius_px > 0 ? options.window_radius_px
-                                                  : std::max(3, static_cast<int>(std::ceil(1.5 * options.fwhm_guess_px)) + 1);
+  const int radius = WindowRadiusPx(options);
   const double sigma_guess = options.fwhm_guess_px / kFwhmPerSigma;
   // Gain: the option, else the image's GAIN keyword (e/ADU, as written by the renderer and by
   // most camera software), else unknown (0).
@@ -175,7 +173,8 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   }
   std::vector<Detection> detections;
   detections.reserve(peaks.size());
-  StarWindow window;
+  StarWindow window, completed;
+  std::vector<char> other_peak;  // window pixels nearer another peak of the component
   for (size_t peak_index = 0; peak_index < peaks.size(); ++peak_index) {
     if (peak_index + kPrefetchAhead < peaks.size()) {
       const Peak& ahead = peaks[peak_index + kPrefetchAhead];
@@ -184,7 +183,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     const Peak& peak = peaks[peak_index];
     int px = peak.x, py = peak.y;
     BrightestNear(image, &px, &py);
-    const double level = background.LevelAt(px, py), noise = background.NoiseAt(px, py);
+    double level = background.LevelAt(px, py), noise = background.NoiseAt(px, py);
     // Hot pixel or cosmic ray: a peak without the neighbours any PSF wider than a pixel has.
     double peak_value = image.at(px, py) - level;
     double neighbours = 0;
@@ -205,8 +204,10 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
           !StarBesideHotPixel(image, px, py, radius - 1, level, options.threshold_sigma * noise,
                               options.hot_pixel_neighbour_ratio, &star_x, &star_y)) {
         ++summary.hot_pixels;
+        summary.hot_pixel_candidates.push_back({px, py});
         continue;
       }
+      summary.hot_pixel_candidates.push_back({px, py});
       hot_x = px;
       hot_y = py;
       px = star_x;
@@ -214,32 +215,68 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
       peak_value = image.at(px, py) - level;
     }
     uint32_t flags = peak.blended ? kFlagBlended : kFlagNone;
-    window.x0 = std::max(0, px - radius);
-    window.y0 = std::max(0, py - radius);
-    const int x1 = std::min(image.width_px() - 1, px + radius), y1 = std::min(image.height_px() - 1, py + radius);
-    if (window.x0 != px - radius || window.y0 != py - radius || x1 != px + radius || y1 != py + radius) flags |= kFlagEdge;
-    window.width = x1 - window.x0 + 1;
-    window.height = y1 - window.y0 + 1;
-    window.noise_adu = noise;
-    window.gain_e_per_adu = gain_e_per_adu;
-    window.value_adu.resize(window.width * window.height);
-    window.usable.assign(window.width * window.height, 1);
-    for (int y = window.y0; y <= y1; ++y)
-      for (int x = window.x0; x <= x1; ++x) {
-        const int k = (y - window.y0) * window.width + (x - window.x0);
-        const double v = image.at(x, y);
-        window.value_adu[k] = v - level;
-        if (v >= saturation - 0.5) {
-          window.usable[k] = 0;
-          flags |= kFlagSaturated;
+    int x1 = 0, y1 = 0;
+    // The window of half-size r around (cx, cy): values less the background; saturated and
+    // masked pixels left out (usable 0). Returns the flags it sets.
+    auto fill_window = [&](int cx, int cy, int r) {
+      uint32_t set = kFlagNone;
+      window.x0 = std::max(0, cx - r);
+      window.y0 = std::max(0, cy - r);
+      x1 = std::min(image.width_px() - 1, cx + r);
+      y1 = std::min(image.height_px() - 1, cy + r);
+      if (window.x0 != cx - r || window.y0 != cy - r || x1 != cx + r || y1 != cy + r) set |= kFlagEdge;
+      window.width = x1 - window.x0 + 1;
+      window.height = y1 - window.y0 + 1;
+      window.noise_adu = noise;
+      window.gain_e_per_adu = gain_e_per_adu;
+      window.value_adu.resize(window.width * window.height);
+      window.usable.assign(window.width * window.height, 1);
+      for (int y = window.y0; y <= y1; ++y)
+        for (int x = window.x0; x <= x1; ++x) {
+          const int k = (y - window.y0) * window.width + (x - window.x0);
+          const double v = image.at(x, y);
+          window.value_adu[k] = v - level;
+          if (v >= saturation - 0.5) {
+            window.usable[k] = 0;
+            set |= kFlagSaturated;
+          }
         }
+      if (mask != nullptr) {
+        for (int y = window.y0; y <= y1; ++y)
+          for (int x = window.x0; x <= x1; ++x)
+            if (mask->at(x, y)) {
+              window.usable[(y - window.y0) * window.width + (x - window.x0)] = 0;
+              set |= kFlagMaskedPixel;
+            }
       }
-    if (hot_x >= window.x0 && hot_x <= x1 && hot_y >= window.y0 && hot_y <= y1) {
-      window.usable[(hot_y - window.y0) * window.width + (hot_x - window.x0)] = 0;
-      flags |= kFlagOutlierMasked;
+      return set;
+    };
+    uint32_t window_flags = fill_window(px, py, radius);
+    // A saturated core: its brightest pixel is any of a plateau, so the window is centred on the
+    // plateau's middle and widened by its extent (the fit sees the unsaturated ring all round).
+    for (int round = 0; round < 2 && (window_flags & kFlagSaturated); ++round) {
+      long long sx = 0, sy = 0, n = 0;
+      for (int y = window.y0; y <= y1; ++y)
+        for (int x = window.x0; x <= x1; ++x)
+          if (image.at(x, y) >= saturation - 0.5) { sx += x; sy += y; ++n; }
+      const int cx = static_cast<int>(std::lround(double(sx) / n)), cy = static_cast<int>(std::lround(double(sy) / n));
+      int extent = 0;
+      for (int y = window.y0; y <= y1; ++y)
+        for (int x = window.x0; x <= x1; ++x)
+          if (image.at(x, y) >= saturation - 0.5) extent = std::max({extent, std::abs(x - cx), std::abs(y - cy)});
+      const int r = radius + extent;
+      if (cx == px && cy == py && r == x1 - px && r == y1 - py) break;
+      px = cx;
+      py = cy;
+      level = background.LevelAt(px, py);
+      noise = background.NoiseAt(px, py);
+      window_flags = fill_window(px, py, r);
     }
+    flags |= window_flags;
     // Deblending: pixels nearer to another peak of the same component are left out.
+    other_peak.clear();
     if (peak.group >= 0) {
+      other_peak.assign(window.width * window.height, 0);
       for (size_t other = peak.group; other < peaks.size() && peaks[other].group == peak.group; ++other) {
         if (other == peak_index) continue;
         const int ox = peaks[other].x, oy = peaks[other].y;
@@ -251,12 +288,20 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
               const int k = (y - window.y0) * window.width + (x - window.x0);
               window.usable[k] = 0;
               window.value_adu[k] = 0.0;
+              other_peak[k] = 1;
             }
           }
       }
     }
     const Centroid moment = FirstMomentCentroid(window, options.centroid_threshold_sigma * noise);
     if (!moment.ok) continue;
+    // The hit beside the star: left out of the fit. (It stays in the starting moment: left out of
+    // that as well, the second pixel of a cosmic-ray track pulled one star of the outlier test
+    // 1 px off.)
+    if (hot_x >= window.x0 && hot_x <= x1 && hot_y >= window.y0 && hot_y <= y1) {
+      window.usable[(hot_y - window.y0) * window.width + (hot_x - window.x0)] = 0;
+      flags |= kFlagOutlierMasked;
+    }
     // Cosmic-ray track: several pixels on a line, no width across it (a star's is >= 0.5 px).
     if (!(flags & kFlagSaturated) && moment.pixels >= 5 && moment.axis_ratio >= 3.0 &&
         moment.minor_sigma_px < options.cosmic_max_width_px) {
@@ -266,7 +311,9 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     Centroid fit = PsfFitCentroid(window, moment.x_px, moment.y_px, sigma_guess, moment.flux_adu);
     // Hot pixels and cosmic-ray hits beside the star: masked against the fitted model, refitted.
     for (int round = 0; round < 3 && options.outlier_sigma > 0 && fit.ok; ++round) {
-      if (MaskOutlierPixels(fit, options.outlier_sigma, options.outlier_relative, &window) == 0) break;
+      if (MaskOutlierPixels(fit, options.outlier_sigma, options.outlier_relative, &window,
+                            &summary.hot_pixel_candidates) == 0)
+        break;
       flags |= kFlagOutlierMasked;
       const Centroid refit = PsfFitCentroid(window, fit.x_px, fit.y_px, fit.psf_sigma_px, fit.flux_adu);
       if (!refit.ok) break;
@@ -277,6 +324,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     const double width_px = fit.ok ? fit.psf_sigma_px : moment.psf_sigma_px;
     if (width_px < options.hot_pixel_min_sigma_px && !(flags & kFlagSaturated)) {
       ++summary.hot_pixels;
+      summary.hot_pixel_candidates.push_back({px, py});
       continue;
     }
     Detection d;
@@ -298,12 +346,27 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
         d.y_px = fit.y_px;
       }
     }
+    // The moment centroids weigh every pixel: the ones left out take the fitted model's values.
+    const StarWindow* moment_window = &window;
+    if (options.centroid != CentroidMethod::kPsfFit && fit.ok &&
+        (flags & (kFlagSaturated | kFlagMaskedPixel | kFlagOutlierMasked))) {
+      completed = window;
+      CompleteWithModel(fit, other_peak, &completed);
+      moment_window = &completed;
+      if (options.centroid == CentroidMethod::kFirstMoment) {
+        const Centroid whole = FirstMomentCentroid(completed, options.centroid_threshold_sigma * noise);
+        if (whole.ok) {
+          d.x_px = whole.x_px;
+          d.y_px = whole.y_px;
+        }
+      }
+    }
     if (options.centroid == CentroidMethod::kWindowed) {
       // Window sigma: the PSF's (with the pixel's 1/12 px^2), but at least 1.2 px, since a narrower
       // window samples too coarsely and the centroid acquires an S-curve (0.045 px at FWHM 1.5).
       const double psf_sigma = fit.ok ? std::sqrt(fit.psf_sigma_px * fit.psf_sigma_px + 1.0 / 12.0) : sigma_guess;
       const double weight_sigma = std::max(psf_sigma, kWindowedMinSigmaPx);
-      const Centroid windowed = WindowedCentroid(window, fit.ok ? fit.x_px : moment.x_px, fit.ok ? fit.y_px : moment.y_px, weight_sigma);
+      const Centroid windowed = WindowedCentroid(*moment_window, fit.ok ? fit.x_px : moment.x_px, fit.ok ? fit.y_px : moment.y_px, weight_sigma);
       if (windowed.ok) {
         d.x_px = windowed.x_px;
         d.y_px = windowed.y_px;
@@ -350,6 +413,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     summary.elongated += (d.flags & kFlagElongated) != 0;
     summary.not_star += (d.flags & kFlagNotStar) != 0;
     summary.outlier_masked += (d.flags & kFlagOutlierMasked) != 0;
+    summary.masked_pixel_stars += (d.flags & kFlagMaskedPixel) != 0;
   }
   if (summary.saturated_fraction > options.max_saturated_fraction) {
     summary.usable = false;
@@ -361,8 +425,66 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
                                         : "too few stars: " + std::to_string(summary.stars) + " detected, need " +
                                               std::to_string(options.min_stars_usable);
   }
-  if (summary_out != nullptr) *summary_out = summary;
+  if (summary_out != nullptr) *summary_out = std::move(summary);
   return kept;
+}
+
+}  // namespace
+
+namespace {
+
+// DetectStars with the frame given by reference (`owned` null: copied when pixels are masked)
+// or handed over (`owned` == &image: masked pixels filled in place, no copy).
+std::vector<Detection> DetectMasked(const image::Image& image, image::Image* owned, const DetectOptions& options,
+                                    DetectSummary* summary_out, const image::PixelMask* bad_pixels) {
+  std::string error;
+  if (!options.IsValid(&error)) throw OptionsError("DetectOptions: " + error);
+  if (image.empty()) throw OptionsError("DetectStars: empty image");
+  const bool given = bad_pixels != nullptr && !bad_pixels->empty();
+  if (given && (bad_pixels->width_px() != image.width_px() || bad_pixels->height_px() != image.height_px()))
+    throw OptionsError("DetectStars: bad-pixel mask of " + std::to_string(bad_pixels->width_px()) + " x " +
+                       std::to_string(bad_pixels->height_px()) + " px for an image of " +
+                       std::to_string(image.width_px()) + " x " + std::to_string(image.height_px()));
+  // The pixels to mask: the given ones and, in float data, the non-finite ones (FITS blanks).
+  image::PixelMask non_finite = image::NonFinitePixels(image);
+  const long long non_finite_count = non_finite.count();
+  const image::PixelMask* mask = given ? bad_pixels : nullptr;
+  if (non_finite_count > 0) {
+    if (given) non_finite.Add(*bad_pixels);
+    mask = &non_finite;
+  }
+  if (mask == nullptr) return DetectFilled(image, options, nullptr, summary_out);  // the usual case
+  DetectSummary summary;
+  std::vector<Detection> found;
+  const double fraction = double(mask->count()) / (double(image.width_px()) * image.height_px());
+  if (fraction > options.max_masked_fraction) {
+    summary.width_px = image.width_px();
+    summary.height_px = image.height_px();
+    summary.usable = false;
+    summary.reason = "masked: " + std::to_string(static_cast<int>(std::lround(100 * fraction))) +
+                     "% of the pixels are masked (bad-pixel mask, hot-pixel map, NaN/Inf values)";
+  } else if (owned != nullptr && !owned->is_view()) {
+    FillMaskedPixelsInPlace(*mask, owned);
+    found = DetectFilled(*owned, options, mask, &summary);
+  } else {
+    found = DetectFilled(FillMaskedPixels(image, *mask), options, mask, &summary);
+  }
+  summary.masked_pixels = mask->count();
+  summary.non_finite_pixels = non_finite_count;
+  if (summary_out != nullptr) *summary_out = std::move(summary);
+  return found;
+}
+
+}  // namespace
+
+std::vector<Detection> DetectStars(const image::Image& image, const DetectOptions& options, DetectSummary* summary_out,
+                                   const image::PixelMask* bad_pixels) {
+  return DetectMasked(image, nullptr, options, summary_out, bad_pixels);
+}
+
+std::vector<Detection> DetectStars(image::Image&& image, const DetectOptions& options, DetectSummary* summary_out,
+                                   const image::PixelMask* bad_pixels) {
+  return DetectMasked(image, &image, options, summary_out, bad_pixels);
 }
 
 }  // namespace starcal::detect
