@@ -17,6 +17,17 @@ const starcal::image::Image& Frame() {
   return frame;
 }
 
+// The same frame without its GAIN keyword: the gain is estimated from the frame
+// (detect/gain_estimate.h) and the stars refitted with it.
+const starcal::image::Image& FrameWithoutGain() {
+  static const starcal::image::Image frame = [] {
+    starcal::image::Image f = Frame();
+    f.metadata().erase("GAIN");
+    return f;
+  }();
+  return frame;
+}
+
 void BM_DetectStars(benchmark::State& state) {
   const starcal::image::Image& frame = Frame();
   starcal::detect::DetectOptions options;
@@ -37,5 +48,19 @@ BENCHMARK(BM_DetectStars)
     ->Arg(static_cast<int>(CentroidMethod::kWindowed))
     ->Arg(static_cast<int>(CentroidMethod::kFirstMoment))
     ->Unit(benchmark::kMillisecond);
+
+void BM_DetectStarsNoGain(benchmark::State& state) {
+  const starcal::image::Image& frame = FrameWithoutGain();
+  starcal::detect::DetectOptions options;
+  options.fwhm_guess_px = 2.0;
+  size_t stars = 0;
+  for (auto _ : state) {
+    const auto found = starcal::detect::DetectStars(frame, options, nullptr);
+    stars = found.size();
+    benchmark::DoNotOptimize(found.data());
+  }
+  state.counters["stars"] = static_cast<double>(stars);
+}
+BENCHMARK(BM_DetectStarsNoGain)->Unit(benchmark::kMillisecond);
 
 }  // namespace

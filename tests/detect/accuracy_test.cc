@@ -15,19 +15,9 @@ using testing::CramerRao;
 using testing::GridStars;
 using testing::Nearest;
 
-// OG-VT-like noise: read noise 8 e, sky 50 e per pixel, gain 1 e/ADU, bias 100 ADU.
+// OG-VT-like noise, gain 1 e/ADU.
 image::RenderOptions Camera(double fwhm_px, int size_px, uint64_t seed) {
-  image::RenderOptions o;
-  o.width_px = size_px;
-  o.height_px = size_px;
-  o.fwhm_px = fwhm_px;
-  o.sky_e_per_px = 50;
-  o.read_noise_e = 8;
-  o.gain_e_per_adu = 1.0;
-  o.bias_adu = 100;
-  o.full_well_e = 60000;
-  o.seed = seed;
-  return o;
+  return testing::OgvtLikeCamera(fwhm_px, size_px, seed);
 }
 
 DetectOptions Options(double fwhm_px, CentroidMethod method) {

@@ -6,6 +6,20 @@
 
 namespace starcal::detect::testing {
 
+image::RenderOptions OgvtLikeCamera(double fwhm_px, int size_px, uint64_t seed, double gain_e_per_adu) {
+  image::RenderOptions o;
+  o.width_px = size_px;
+  o.height_px = size_px;
+  o.fwhm_px = fwhm_px;
+  o.sky_e_per_px = 50;
+  o.read_noise_e = 8;
+  o.gain_e_per_adu = gain_e_per_adu;
+  o.bias_adu = 100;
+  o.full_well_e = 60000;
+  o.seed = seed;
+  return o;
+}
+
 StarBound CramerRao(const image::RenderStar& star, const image::RenderOptions& o) {
   const double s = o.fwhm_px / 2.3548200450309493;
   const int r = static_cast<int>(std::ceil(6 * s)) + 2;

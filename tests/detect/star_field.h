@@ -9,6 +9,10 @@
 
 namespace starcal::detect::testing {
 
+// OG-VT-like noise on a square frame of `size_px`: read noise 8 e, sky 50 e per pixel, bias
+// 100 ADU, full well 60000 e, PSF FWHM `fwhm_px`, noise seed `seed`, gain `gain_e_per_adu`.
+image::RenderOptions OgvtLikeCamera(double fwhm_px, int size_px, uint64_t seed, double gain_e_per_adu = 1.0);
+
 // Cramer-Rao bound for one star fitted with (x, y, flux, sigma, background) free.
 struct StarBound {
   double sigma_x_px = 0, sigma_y_px = 0;  // position 1-sigma

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "starcal/core/error.h"
 #include "starcal/detect/background.h"
 #include "starcal/detect/centroid.h"
 #include "starcal/detect/classify.h"
+#include "starcal/detect/gain_estimate.h"
 #include "starcal/detect/outliers.h"
 #include "starcal/detect/segment.h"
 #include "starcal/detect/internal/gaussian.h"
@@ -127,6 +129,51 @@ void BrightestNear(const image::Image& image, int* x, int* y) {
   *y = by;
 }
 
+// A converged PSF fit's flux, SNR, FWHM and sigma_px into `d`, and its centre for kPsfFit.
+void ApplyPsfFit(const Centroid& fit, CentroidMethod method, Detection* d) {
+  d->flux = fit.flux_adu;
+  d->snr = fit.snr;
+  d->fwhm_px = kFwhmPerSigma * fit.psf_sigma_px;
+  d->sigma_px = fit.sigma_px;
+  if (method == CentroidMethod::kPsfFit) {
+    d->x_px = fit.x_px;
+    d->y_px = fit.y_px;
+  }
+}
+
+// Without a gain: the gain estimated from the stars (`windows`, `fits` parallel to `detections`,
+// fitted with background weights), and, when that worked, every star refitted with it and its
+// detection updated (a star whose SNR then falls below min_snr is dropped).
+void EstimateGainAndRefit(const DetectOptions& options, std::vector<StarWindow>* windows, std::vector<Centroid>* fits,
+                          std::vector<Detection>* detections, DetectSummary* summary) {
+  std::vector<char> usable(detections->size());
+  for (size_t i = 0; i < usable.size(); ++i)
+    usable[i] = ((*detections)[i].flags & (kFlagSaturated | kFlagEdge | kFlagBlended)) == 0;
+  const GainEstimate estimate = EstimateGain(*windows, *fits, usable, GainEstimateOptions{});
+  summary->gain_stars = estimate.stars;
+  if (!estimate.ok) {
+    summary->gain_source = GainSource::kTooFewStars;
+    summary->gain_reason = estimate.reason;
+    return;
+  }
+  summary->gain_source = GainSource::kEstimated;
+  summary->gain_e_per_adu = estimate.gain_e_per_adu;
+  summary->gain_sigma_e_per_adu = estimate.sigma_e_per_adu;
+  RefitWithGain(estimate.gain_e_per_adu, windows, fits);
+  std::vector<Detection> kept;
+  kept.reserve(detections->size());
+  for (size_t i = 0; i < detections->size(); ++i) {
+    Detection d = (*detections)[i];
+    if ((*fits)[i].ok) ApplyPsfFit((*fits)[i], options.centroid, &d);
+    if (!(d.snr >= options.min_snr)) {
+      ++summary->low_snr;
+      continue;
+    }
+    kept.push_back(d);
+  }
+  detections->swap(kept);
+}
+
 }  // namespace
 
 std::vector<Detection> DetectStars(const image::Image& image, const DetectOptions& options, DetectSummary* summary_out) {
@@ -169,10 +216,18 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   // Gain: the option, else the image's GAIN keyword (e/ADU, as written by the renderer and by
   // most camera software), else unknown (0).
   double gain_e_per_adu = options.gain_e_per_adu;
+  summary.gain_source = GainSource::kOption;
   if (!(gain_e_per_adu > 0)) {
     const std::optional<double> keyword = image.MetadataNumber("GAIN");
     gain_e_per_adu = keyword && *keyword > 0 ? *keyword : 0.0;
+    summary.gain_source = gain_e_per_adu > 0 ? GainSource::kKeyword : GainSource::kNotEstimated;
   }
+  // Without a gain, the windows and fits of the stars are kept for the estimate and the refit.
+  const bool estimate_gain = !(gain_e_per_adu > 0) && options.estimate_gain;
+  std::vector<StarWindow> star_windows;
+  std::vector<Centroid> star_fits;
+  summary.gain_e_per_adu = gain_e_per_adu > 0 ? gain_e_per_adu : std::numeric_limits<double>::quiet_NaN();
+  summary.gain_sigma_e_per_adu = gain_e_per_adu > 0 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
   std::vector<Detection> detections;
   detections.reserve(peaks.size());
   StarWindow window;
@@ -288,16 +343,7 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     d.flux = moment.flux_adu;
     d.snr = moment.snr;
     d.fwhm_px = kFwhmPerSigma * moment.psf_sigma_px;
-    if (fit.ok) {
-      d.flux = fit.flux_adu;
-      d.snr = fit.snr;
-      d.fwhm_px = kFwhmPerSigma * fit.psf_sigma_px;
-      d.sigma_px = fit.sigma_px;
-      if (options.centroid == CentroidMethod::kPsfFit) {
-        d.x_px = fit.x_px;
-        d.y_px = fit.y_px;
-      }
-    }
+    if (fit.ok) ApplyPsfFit(fit, options.centroid, &d);
     if (options.centroid == CentroidMethod::kWindowed) {
       // Window sigma: the PSF's (with the pixel's 1/12 px^2), but at least 1.2 px, since a narrower
       // window samples too coarsely and the centroid acquires an S-curve (0.045 px at FWHM 1.5).
@@ -314,7 +360,12 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
       continue;
     }
     detections.push_back(d);
+    if (estimate_gain) {
+      star_windows.push_back(window);
+      star_fits.push_back(fit);
+    }
   }
+  if (estimate_gain) EstimateGainAndRefit(options, &star_windows, &star_fits, &detections, &summary);
 
   // One star reached from two peaks: keep the first (brightest peak order is not guaranteed,
   // so keep the higher flux).

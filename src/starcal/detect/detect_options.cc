@@ -13,6 +13,17 @@ const char* CentroidMethodName(CentroidMethod method) {
   return "unknown";
 }
 
+const char* GainSourceName(GainSource source) {
+  switch (source) {
+    case GainSource::kOption: return "option";
+    case GainSource::kKeyword: return "keyword";
+    case GainSource::kEstimated: return "estimated";
+    case GainSource::kTooFewStars: return "none (too few stars)";
+    case GainSource::kNotEstimated: return "none (not estimated)";
+  }
+  return "unknown";
+}
+
 bool ParseCentroidMethod(const std::string& name, CentroidMethod* method) {
   for (CentroidMethod m : {CentroidMethod::kFirstMoment, CentroidMethod::kWindowed, CentroidMethod::kPsfFit}) {
     if (name == CentroidMethodName(m)) {

@@ -17,6 +17,18 @@ const char* CentroidMethodName(CentroidMethod method);
 // Parses the names above; returns false for anything else.
 bool ParseCentroidMethod(const std::string& name, CentroidMethod* method);
 
+// Where the gain (e/ADU) of the PSF fit's photon-noise term came from.
+enum class GainSource {
+  kOption,        // DetectOptions::gain_e_per_adu
+  kKeyword,       // the image's GAIN keyword
+  kEstimated,     // estimated from the frame's stars' fit residuals (detect/gain_estimate.h)
+  kTooFewStars,   // estimate tried, not enough star signal: background weights only
+  kNotEstimated,  // DetectOptions::estimate_gain false: background weights only
+};
+
+// "option", "keyword", "estimated", "none (too few stars)", "none (not estimated)".
+const char* GainSourceName(GainSource source);
+
 struct DetectOptions {
   // Background and noise maps: tile size (px; 0 = min(width, height) / 12 clamped to
   // [32, 128]) and sigma-clipping of the sampled tile pixels.
@@ -38,6 +50,9 @@ struct DetectOptions {
   // image's GAIN keyword if present, else unknown (only the background noise map is used, and
   // sigma_px of bright stars is then optimistic).
   double gain_e_per_adu = 0.0;
+  // Without a gain (option or GAIN keyword): estimate it from the stars' PSF-fit residuals
+  // (detect/gain_estimate.h) and refit the stars with it; false = background weights only.
+  bool estimate_gain = true;
   // Saturation level (ADU); 0 = the image's saturation_adu() (SATURATE keyword or format max).
   double saturation_adu = 0.0;
   // Hot pixel / cosmic ray: mean of the 4 neighbours below this fraction of the peak (both
@@ -84,6 +99,14 @@ struct DetectSummary {
   double latent_level_adu = 0.0;
   double latent_noise_adu = 0.0;
   double clipped_fraction = 0.0;
+  // Gain of the PSF fit's photon-noise term (e/ADU; NaN when none), its 1-sigma (e/ADU; 0 when
+  // given, NaN when none), where it came from, the stars of the estimate and, when it was
+  // tried and not used, why (detect/gain_estimate.h).
+  double gain_e_per_adu = 0.0;
+  double gain_sigma_e_per_adu = 0.0;
+  GainSource gain_source = GainSource::kNotEstimated;
+  int gain_stars = 0;
+  std::string gain_reason;
   int components = 0;                  // connected components above threshold
   int too_large = 0;                   // components over max_component_px (skipped)
   int hot_pixels = 0;                  // hot pixels and cosmic-ray hits rejected
