@@ -221,11 +221,21 @@ TEST(RealFrames, Tetra3DetectionsAndTiffJpegAgreement) {
   int frames = 0;
   for (const auto& entry : std::filesystem::directory_iterator(kRealDir)) {
     if (entry.path().extension() != ".tiff") continue;
-    DetectSummary summary;
+    DetectSummary summary, jpeg_summary;
     const std::vector<Detection> tiff = DetectStars(image::ReadImage(entry.path().string()), options, &summary);
     const auto jpeg_path = entry.path().parent_path() / "jpeg" / (entry.path().stem().string() + ".jpg");
     std::vector<Detection> jpeg;
-    if (std::filesystem::exists(jpeg_path)) jpeg = DetectStars(image::ReadImage(jpeg_path.string()), options, nullptr);
+    if (std::filesystem::exists(jpeg_path)) jpeg = DetectStars(image::ReadImage(jpeg_path.string()), options, &jpeg_summary);
+    // No GAIN keyword: the gain is estimated from the stars (detect/gain_estimate.h).
+    std::printf("%s: gain %s %.3f +- %.3f e/ADU; stars' residuals %.4f +- %.4f (%d stars, noise scale %.3f, PSF "
+                "model error %.2e), background tiles %.3f +- %.3f%s%s; JPEG %s %.3f +- %.3f\n",
+                entry.path().filename().c_str(), GainSourceName(summary.gain_source), summary.gain_e_per_adu,
+                summary.gain_sigma_e_per_adu, summary.gain_stars_e_per_adu, summary.gain_stars_sigma_e_per_adu,
+                summary.gain_stars, summary.gain_noise_scale, summary.gain_psf_mismatch, summary.gain_background_e_per_adu,
+                summary.gain_background_sigma_e_per_adu,
+                summary.gain_reason.empty() ? "" : "; ", summary.gain_reason.c_str(),
+                GainSourceName(jpeg_summary.gain_source), jpeg_summary.gain_e_per_adu, jpeg_summary.gain_sigma_e_per_adu);
+    EXPECT_NE(summary.gain_source, GainSource::kKeyword);
     int common = 0;
     double sum2 = 0;
     for (const auto& d : tiff) {

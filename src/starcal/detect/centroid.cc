@@ -180,13 +180,16 @@ Centroid WindowedCentroid(const StarWindow& w, double x_start, double y_start, d
   return c;
 }
 
-Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, double sigma_start, double flux_start) {
+Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, double sigma_start, double flux_start,
+                        bool single_step) {
   Eigen::Matrix<double, 5, 1> p;
   p << x_start, y_start, std::max(flux_start, 1e-3), std::clamp(sigma_start, 0.3, 8.0), 0.0;
   Profile1D px, py;
-  std::vector<double> weights, trial_weights;  // of the accepted model, of the trial
+  // Of the accepted model, of the trial; with the pixel arrays reused by a thread's fits.
+  thread_local std::vector<double> weights, trial_weights;
   const int n = w.width * w.height;
-  PixelArrays arrays;
+  thread_local PixelArrays arrays;
+  arrays.used = 0;
   for (std::vector<double>* v : {&arrays.gx, &arrays.dgx, &arrays.sgx, &arrays.gy, &arrays.dgy, &arrays.sgy, &arrays.value,
                                  &arrays.mask, &arrays.own_weight})
     v->resize(n);
@@ -212,7 +215,7 @@ Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, dou
     // that close to the minimum, so take it and stop. (Judged by chi^2 under the previous
     // model's weights, such a step was often rejected at the level of the weights' change, and
     // the damping loop then spent ~2 more evaluations per star for the same solution.)
-    if (lambda < 1e-2 && std::fabs(step[0]) < 2e-4 && std::fabs(step[1]) < 2e-4 && std::fabs(step[3]) < 1e-3) {
+    if (single_step || (lambda < 1e-2 && std::fabs(step[0]) < 2e-4 && std::fabs(step[1]) < 2e-4 && std::fabs(step[3]) < 1e-3)) {
       p = trial;
       converged = true;
       break;

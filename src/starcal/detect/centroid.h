@@ -40,7 +40,9 @@ Centroid WindowedCentroid(const StarWindow& window, double x_start_px, double y_
 
 // Levenberg-Marquardt fit of b + F * pixel-integrated Gaussian(x, y, sigma) with weights from
 // the model variance noise^2 + (F g) / gain; sigma_px and snr from the inverse Fisher matrix.
+// single_step: one Gauss-Newton step from a start already at a fit's solution (a refit under
+// changed weights, detect/gain_estimate.h), the Fisher matrix at the start.
 Centroid PsfFitCentroid(const StarWindow& window, double x_start_px, double y_start_px, double sigma_start_px,
-                        double flux_start_adu);
+                        double flux_start_adu, bool single_step = false);
 
 }  // namespace starcal::detect

@@ -144,16 +144,42 @@ void ApplyPsfFit(const Centroid& fit, CentroidMethod method, Detection* d) {
 // Without a gain: the gain estimated from the stars (`windows`, `fits` parallel to `detections`,
 // fitted with background weights), and, when that worked, every star refitted with it and its
 // detection updated (a star whose SNR then falls below min_snr is dropped).
-void EstimateGainAndRefit(const DetectOptions& options, std::vector<StarWindow>* windows, std::vector<Centroid>* fits,
+void EstimateGainAndRefit(const DetectOptions& options, const BackgroundMap& background, int tile_px,
+                          std::vector<StarWindow>* windows, std::vector<Centroid>* fits,
                           std::vector<Detection>* detections, DetectSummary* summary) {
   std::vector<char> usable(detections->size());
   for (size_t i = 0; i < usable.size(); ++i)
     usable[i] = ((*detections)[i].flags & (kFlagSaturated | kFlagEdge | kFlagBlended)) == 0;
   const GainEstimate estimate = EstimateGain(*windows, *fits, usable, GainEstimateOptions{});
+
   summary->gain_stars = estimate.stars;
+  summary->gain_stars_e_per_adu = estimate.gain_e_per_adu;
+  summary->gain_stars_sigma_e_per_adu = estimate.sigma_e_per_adu;
+  summary->gain_noise_scale = estimate.noise_scale;
+  summary->gain_psf_mismatch = estimate.psf_mismatch;
+  // The background tiles' photon transfer, sampled at the tile centres, as a check.
+  std::vector<double> levels, noises;
+  for (int y = tile_px / 2; y < summary->height_px; y += tile_px)
+    for (int x = tile_px / 2; x < summary->width_px; x += tile_px) {
+      levels.push_back(background.LevelAt(x, y));
+      noises.push_back(background.NoiseAt(x, y));
+    }
+  const BackgroundTransfer transfer = BackgroundPhotonTransfer(levels, noises);
+  if (transfer.ok && transfer.inverse_gain_per_adu > 0) {
+    summary->gain_background_e_per_adu = 1.0 / transfer.inverse_gain_per_adu;
+    summary->gain_background_sigma_e_per_adu =
+        transfer.sigma_per_adu / (transfer.inverse_gain_per_adu * transfer.inverse_gain_per_adu);
+  }
   if (!estimate.ok) {
     summary->gain_source = GainSource::kTooFewStars;
     summary->gain_reason = estimate.reason;
+    return;
+  }
+  if (!PhotonLike(estimate, transfer, 5.0)) {
+    summary->gain_source = GainSource::kNotPhotonLike;
+    summary->gain_reason = "the stars' residuals give " + std::to_string(estimate.gain_e_per_adu) +
+                           " e/ADU, the background tiles' photon transfer 1 / " +
+                           std::to_string(transfer.inverse_gain_per_adu) + " e/ADU";
     return;
   }
   summary->gain_source = GainSource::kEstimated;
@@ -228,6 +254,9 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   std::vector<Centroid> star_fits;
   summary.gain_e_per_adu = gain_e_per_adu > 0 ? gain_e_per_adu : std::numeric_limits<double>::quiet_NaN();
   summary.gain_sigma_e_per_adu = gain_e_per_adu > 0 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+  summary.gain_stars_e_per_adu = summary.gain_stars_sigma_e_per_adu = summary.gain_noise_scale =
+      summary.gain_psf_mismatch = summary.gain_background_e_per_adu = summary.gain_background_sigma_e_per_adu =
+          std::numeric_limits<double>::quiet_NaN();
   std::vector<Detection> detections;
   detections.reserve(peaks.size());
   StarWindow window;
@@ -361,11 +390,11 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
     }
     detections.push_back(d);
     if (estimate_gain) {
-      star_windows.push_back(window);
+      star_windows.push_back(std::move(window));  // refilled for the next star
       star_fits.push_back(fit);
     }
   }
-  if (estimate_gain) EstimateGainAndRefit(options, &star_windows, &star_fits, &detections, &summary);
+  if (estimate_gain) EstimateGainAndRefit(options, background, tile_px, &star_windows, &star_fits, &detections, &summary);
 
   // One star reached from two peaks: keep the first (brightest peak order is not guaranteed,
   // so keep the higher flux).

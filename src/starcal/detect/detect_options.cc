@@ -19,6 +19,7 @@ const char* GainSourceName(GainSource source) {
     case GainSource::kKeyword: return "keyword";
     case GainSource::kEstimated: return "estimated";
     case GainSource::kTooFewStars: return "none (too few stars)";
+    case GainSource::kNotPhotonLike: return "none (star residuals not photon noise)";
     case GainSource::kNotEstimated: return "none (not estimated)";
   }
   return "unknown";

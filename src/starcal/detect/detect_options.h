@@ -23,10 +23,13 @@ enum class GainSource {
   kKeyword,       // the image's GAIN keyword
   kEstimated,     // estimated from the frame's stars' fit residuals (detect/gain_estimate.h)
   kTooFewStars,   // estimate tried, not enough star signal: background weights only
+  kNotPhotonLike, // the stars' excess variance is far above the background's photon transfer
+                  // (another noise or a PSF unlike the model): background weights only
   kNotEstimated,  // DetectOptions::estimate_gain false: background weights only
 };
 
-// "option", "keyword", "estimated", "none (too few stars)", "none (not estimated)".
+// "option", "keyword", "estimated", "none (too few stars)", "none (star residuals not photon
+// noise)", "none (not estimated)".
 const char* GainSourceName(GainSource source);
 
 struct DetectOptions {
@@ -100,12 +103,19 @@ struct DetectSummary {
   double latent_noise_adu = 0.0;
   double clipped_fraction = 0.0;
   // Gain of the PSF fit's photon-noise term (e/ADU; NaN when none), its 1-sigma (e/ADU; 0 when
-  // given, NaN when none), where it came from, the stars of the estimate and, when it was
-  // tried and not used, why (detect/gain_estimate.h).
+  // given, NaN when none), where it came from, and of an estimate (detect/gain_estimate.h): the
+  // stars used, the star residuals' gain with its 1-sigma, the fitted background variance in
+  // their windows over the noise map's, the PSF model error's coefficient gamma (variance
+  // gamma x F x m), the background tiles' photon-transfer gain with its 1-sigma (all NaN when
+  // not measured) and, when an estimate was tried and not used, why.
   double gain_e_per_adu = 0.0;
   double gain_sigma_e_per_adu = 0.0;
   GainSource gain_source = GainSource::kNotEstimated;
   int gain_stars = 0;
+  double gain_stars_e_per_adu = 0.0, gain_stars_sigma_e_per_adu = 0.0;
+  double gain_noise_scale = 0.0;
+  double gain_psf_mismatch = 0.0;
+  double gain_background_e_per_adu = 0.0, gain_background_sigma_e_per_adu = 0.0;
   std::string gain_reason;
   int components = 0;                  // connected components above threshold
   int too_large = 0;                   // components over max_component_px (skipped)

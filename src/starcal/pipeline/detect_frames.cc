@@ -128,6 +128,8 @@ series::Manifest DetectedManifest(const series::Manifest& m, const std::vector<F
 }
 
 nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames) {
+  // A number, or null when not finite (JSON has no NaN).
+  auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json list = nlohmann::json::array();
   int ok = 0, unusable = 0, unreadable = 0;
   long long stars = 0;
@@ -155,6 +157,18 @@ nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames) {
                                          {"latent_level_adu", s.latent_level_adu},
                                          {"latent_sigma_adu", s.latent_noise_adu},
                                          {"clipped_fraction", s.clipped_fraction}}},
+                        {"gain_e_per_adu", number_or_null(s.gain_e_per_adu)},
+                        {"gain_sigma_e_per_adu", number_or_null(s.gain_sigma_e_per_adu)},
+                        {"gain_source", detect::GainSourceName(s.gain_source)},
+                        {"gain_stars", s.gain_stars},
+                        {"gain_stars_e_per_adu", number_or_null(s.gain_stars_e_per_adu)},
+                        {"gain_stars_sigma_e_per_adu", number_or_null(s.gain_stars_sigma_e_per_adu)},
+                        {"gain_noise_scale", number_or_null(s.gain_noise_scale)},
+                        {"gain_psf_model_error", number_or_null(s.gain_psf_mismatch)},
+                        {"gain_background_e_per_adu", number_or_null(s.gain_background_e_per_adu)},
+                        {"gain_background_sigma_e_per_adu", number_or_null(s.gain_background_sigma_e_per_adu)},
+                        {"gain_reason", s.gain_reason},
+                        {"background_noise_e", number_or_null(s.noise_median_adu * s.gain_e_per_adu)},
                         {"components", s.components},
                         {"too_large", s.too_large},
                         {"hot_pixels_rejected", s.hot_pixels},
@@ -162,7 +176,7 @@ nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames) {
                         {"flagged", {{"saturated", s.saturated}, {"edge", s.edge}, {"blended", s.blended},
                                      {"elongated", s.elongated}, {"not_star", s.not_star},
                                      {"outlier_masked", s.outlier_masked}}},
-                        {"psf_fwhm_px", std::isfinite(s.psf_fwhm_px) ? nlohmann::json(s.psf_fwhm_px) : nlohmann::json()},
+                        {"psf_fwhm_px", number_or_null(s.psf_fwhm_px)},
                         {"seconds", f.seconds}};
     list.push_back(j);
   }

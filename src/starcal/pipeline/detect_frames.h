@@ -43,7 +43,8 @@ std::vector<FrameDetection> DetectFrames(const series::Manifest& manifest, const
 series::Manifest DetectedManifest(const series::Manifest& manifest, const std::vector<FrameDetection>& frames);
 
 // detect.json body: totals and one entry per frame (id, status, reason, stars, background_adu,
-// noise_adu, flag counts, seconds).
+// noise_adu, the gain of the fit and its source (gain_e_per_adu, gain_sigma_e_per_adu, gain_source:
+// "keyword", "estimated", "none (too few stars)", ...), flag counts, seconds).
 nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames);
 
 }  // namespace starcal::pipeline
