@@ -83,6 +83,8 @@ py::dict SummaryToPython(const detect::DetectSummary& s) {
   d["saturated_fraction"] = s.saturated_fraction, d["components"] = s.components, d["too_large"] = s.too_large;
   d["hot_pixels"] = s.hot_pixels, d["low_snr"] = s.low_snr, d["stars"] = s.stars, d["saturated"] = s.saturated;
   d["edge"] = s.edge, d["blended"] = s.blended, d["elongated"] = s.elongated;
+  d["gain_e_per_adu"] = s.gain_e_per_adu, d["gain_sigma_e_per_adu"] = s.gain_sigma_e_per_adu;
+  d["gain_source"] = detect::GainSourceName(s.gain_source), d["gain_reason"] = s.gain_reason;
   d["usable"] = s.usable, d["reason"] = s.reason;
   return d;
 }

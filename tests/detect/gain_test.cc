@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "starcal/detect/detect.h"
+#include "starcal/detect/gain_estimate.h"
 #include "star_field.h"
 
 namespace starcal::detect {
@@ -152,6 +153,35 @@ TEST(GainSource, KeywordOptionAndTooFewStars) {
     EXPECT_EQ(off[i].x_px, tried[i].x_px);
     EXPECT_EQ(off[i].sigma_px, tried[i].sigma_px);
   }
+}
+
+// Background tiles on a vignetted sky: noise^2 = 64 + level / 0.5 (bias 100 ADU, gain 0.5
+// e/ADU), levels 150 .. 450 ADU with 2 % scatter on the variance and two tiles pulled by star
+// halos; the slope must come back, and the photon-like verdict must follow it.
+TEST(GainSource, BackgroundPhotonTransferAndThePhotonLikeCheck) {
+  std::vector<double> levels, noises;
+  for (int i = 0; i < 60; ++i) {
+    const double level = 150.0 + 5.0 * i;
+    const double variance = (64.0 + (level - 100.0) / 0.5) * (1.0 + 0.02 * std::sin(1.7 * i));
+    levels.push_back(level);
+    noises.push_back(std::sqrt(variance * (i == 7 || i == 31 ? 3.0 : 1.0)));
+  }
+  const BackgroundTransfer transfer = BackgroundPhotonTransfer(levels, noises);
+  ASSERT_TRUE(transfer.ok);
+  EXPECT_NEAR(transfer.inverse_gain_per_adu, 2.0, 0.05);
+  EXPECT_LT(transfer.sigma_per_adu, 0.05);
+  GainEstimate stars;
+  stars.ok = true;
+  stars.gain_e_per_adu = 0.51;
+  stars.sigma_e_per_adu = 0.01;
+  EXPECT_TRUE(PhotonLike(stars, transfer, 5.0));
+  stars.gain_e_per_adu = 0.01;  // 100 / e/ADU: the stars' residuals far above photon noise
+  stars.sigma_e_per_adu = 0.001;
+  EXPECT_FALSE(PhotonLike(stars, transfer, 5.0));
+  // A flat sky: no level range, no verdict.
+  const BackgroundTransfer flat = BackgroundPhotonTransfer(std::vector<double>(60, 150.0), noises);
+  EXPECT_FALSE(flat.ok);
+  EXPECT_TRUE(PhotonLike(stars, flat, 5.0));
 }
 
 }  // namespace

@@ -106,6 +106,13 @@ TEST(DetectFrames, RealTetra3FramesAndATruncatedFits) {
   EXPECT_EQ(summary["frames_ok"], 8);
   EXPECT_EQ(summary["frames_unreadable"], 1);
   EXPECT_EQ(summary["frames"][8]["usable"], false);
+  // The gain of each frame's fit and where it came from (no GAIN keyword in the TIFFs).
+  for (size_t i = 0; i < 8; ++i) {
+    EXPECT_EQ(summary["frames"][i]["gain_source"], detect::GainSourceName(results[i].summary.gain_source));
+    EXPECT_NE(results[i].summary.gain_source, detect::GainSource::kKeyword);
+    EXPECT_TRUE(summary["frames"][i].contains("gain_sigma_e_per_adu"));
+  }
+  EXPECT_TRUE(summary["frames"][8]["gain_e_per_adu"].is_null());
 }
 
 struct SeriesAccuracy {

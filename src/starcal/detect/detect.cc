@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <optional>
 
 #include "starcal/core/error.h"
@@ -252,11 +251,10 @@ std::vector<Detection> DetectStars(const image::Image& image, const DetectOption
   const bool estimate_gain = !(gain_e_per_adu > 0) && options.estimate_gain;
   std::vector<StarWindow> star_windows;
   std::vector<Centroid> star_fits;
-  summary.gain_e_per_adu = gain_e_per_adu > 0 ? gain_e_per_adu : std::numeric_limits<double>::quiet_NaN();
-  summary.gain_sigma_e_per_adu = gain_e_per_adu > 0 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
-  summary.gain_stars_e_per_adu = summary.gain_stars_sigma_e_per_adu = summary.gain_noise_scale =
-      summary.gain_psf_mismatch = summary.gain_background_e_per_adu = summary.gain_background_sigma_e_per_adu =
-          std::numeric_limits<double>::quiet_NaN();
+  if (gain_e_per_adu > 0) {
+    summary.gain_e_per_adu = gain_e_per_adu;
+    summary.gain_sigma_e_per_adu = 0.0;
+  }
   std::vector<Detection> detections;
   detections.reserve(peaks.size());
   StarWindow window;

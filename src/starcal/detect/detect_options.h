@@ -1,5 +1,6 @@
 #pragma once
 // Options and per-frame summary of star detection.
+#include <limits>
 #include <string>
 
 namespace starcal::detect {
@@ -108,14 +109,15 @@ struct DetectSummary {
   // their windows over the noise map's, the PSF model error's coefficient gamma (variance
   // gamma x F x m), the background tiles' photon-transfer gain with its 1-sigma (all NaN when
   // not measured) and, when an estimate was tried and not used, why.
-  double gain_e_per_adu = 0.0;
-  double gain_sigma_e_per_adu = 0.0;
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double gain_e_per_adu = kNaN;
+  double gain_sigma_e_per_adu = kNaN;
   GainSource gain_source = GainSource::kNotEstimated;
   int gain_stars = 0;
-  double gain_stars_e_per_adu = 0.0, gain_stars_sigma_e_per_adu = 0.0;
-  double gain_noise_scale = 0.0;
-  double gain_psf_mismatch = 0.0;
-  double gain_background_e_per_adu = 0.0, gain_background_sigma_e_per_adu = 0.0;
+  double gain_stars_e_per_adu = kNaN, gain_stars_sigma_e_per_adu = kNaN;
+  double gain_noise_scale = kNaN;
+  double gain_psf_mismatch = kNaN;
+  double gain_background_e_per_adu = kNaN, gain_background_sigma_e_per_adu = kNaN;
   std::string gain_reason;
   int components = 0;                  // connected components above threshold
   int too_large = 0;                   // components over max_component_px (skipped)
