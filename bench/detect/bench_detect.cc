@@ -28,12 +28,9 @@ const starcal::image::Image& FrameWithoutGain() {
   return frame;
 }
 
-void BM_DetectStars(benchmark::State& state) {
-  const starcal::image::Image& frame = Frame();
-  starcal::detect::DetectOptions options;
-  options.fwhm_guess_px = 2.0;
-  options.gain_e_per_adu = 1.0;
-  options.centroid = static_cast<CentroidMethod>(state.range(0));
+// DetectStars on `frame` per iteration, the star count as a counter.
+void RunDetect(benchmark::State& state, const starcal::image::Image& frame,
+               const starcal::detect::DetectOptions& options) {
   size_t stars = 0;
   for (auto _ : state) {
     const auto found = starcal::detect::DetectStars(frame, options, nullptr);
@@ -41,6 +38,14 @@ void BM_DetectStars(benchmark::State& state) {
     benchmark::DoNotOptimize(found.data());
   }
   state.counters["stars"] = static_cast<double>(stars);
+}
+
+void BM_DetectStars(benchmark::State& state) {
+  starcal::detect::DetectOptions options;
+  options.fwhm_guess_px = 2.0;
+  options.gain_e_per_adu = 1.0;
+  options.centroid = static_cast<CentroidMethod>(state.range(0));
+  RunDetect(state, Frame(), options);
   state.SetLabel(starcal::detect::CentroidMethodName(options.centroid));
 }
 BENCHMARK(BM_DetectStars)
@@ -50,16 +55,9 @@ BENCHMARK(BM_DetectStars)
     ->Unit(benchmark::kMillisecond);
 
 void BM_DetectStarsNoGain(benchmark::State& state) {
-  const starcal::image::Image& frame = FrameWithoutGain();
   starcal::detect::DetectOptions options;
   options.fwhm_guess_px = 2.0;
-  size_t stars = 0;
-  for (auto _ : state) {
-    const auto found = starcal::detect::DetectStars(frame, options, nullptr);
-    stars = found.size();
-    benchmark::DoNotOptimize(found.data());
-  }
-  state.counters["stars"] = static_cast<double>(stars);
+  RunDetect(state, FrameWithoutGain(), options);
 }
 BENCHMARK(BM_DetectStarsNoGain)->Unit(benchmark::kMillisecond);
 

@@ -107,8 +107,9 @@ TEST(Outliers, HotPixelsAndCosmicRaysBesideStarsDoNotMoveCentroids) {
                 hot, cosmic, stars.size(), with_gain ? "GAIN known" : "no GAIN", before.max_px, before.rms_px,
                 after.max_px, after.rms_px, after.stars, after.flagged, after.matched, after.lost_clean, after.lost_hit);
     EXPECT_GT(before.max_px, 0.1);  // the outliers matter without the masking
-    // Without GAIN one of the 361 stars still moves by ~0.10 px (docs/detection.md, Not done).
-    EXPECT_LE(after.max_px, with_gain ? 0.05 : 0.12);
+    // Without GAIN the gain is estimated from the stars and they are refitted with it
+    // (detect/gain_estimate.h); before that, one of the 361 stars moved by 0.10 px.
+    EXPECT_LE(after.max_px, 0.05);
     EXPECT_GE(after.matched, static_cast<int>(0.98 * stars.size()));  // no star lost to its outlier
   }
 }
