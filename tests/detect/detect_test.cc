@@ -231,7 +231,7 @@ TEST(RealFrames, Tetra3DetectionsAndTiffJpegAgreement) {
                 "model error %.2e), background tiles %.3f +- %.3f%s%s; JPEG %s %.3f +- %.3f\n",
                 entry.path().filename().c_str(), GainSourceName(summary.gain_source), summary.gain_e_per_adu,
                 summary.gain_sigma_e_per_adu, summary.gain_stars_e_per_adu, summary.gain_stars_sigma_e_per_adu,
-                summary.gain_stars, summary.gain_noise_scale, summary.gain_psf_mismatch, summary.gain_background_e_per_adu,
+                summary.gain_stars, summary.gain_noise_scale, summary.gain_psf_model_error, summary.gain_background_e_per_adu,
                 summary.gain_background_sigma_e_per_adu,
                 summary.gain_reason.empty() ? "" : "; ", summary.gain_reason.c_str(),
                 GainSourceName(jpeg_summary.gain_source), jpeg_summary.gain_e_per_adu, jpeg_summary.gain_sigma_e_per_adu);

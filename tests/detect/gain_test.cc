@@ -96,9 +96,9 @@ TEST_P(NoGainKeyword, GainEstimatedAndCentroidsAtTheBoundPerSnrBand) {
     Accumulate(frame, DetectStars(frame.image, with_gain, nullptr), &keyword);
     const double error = summary.gain_e_per_adu / gain - 1.0;
     sum_pull2 += std::pow((summary.gain_e_per_adu - gain) / summary.gain_sigma_e_per_adu, 2);
-    std::printf("gain %.2f frame %d: estimated %.4f +- %.4f e/ADU (%+.2f %%, %d stars, PSF mismatch %.4f), source %s\n",
+    std::printf("gain %.2f frame %d: estimated %.4f +- %.4f e/ADU (%+.2f %%, %d stars, PSF model error %.2e), source %s\n",
                 gain, f, summary.gain_e_per_adu, summary.gain_sigma_e_per_adu, 100 * error, summary.gain_stars,
-                summary.gain_psf_mismatch,
+                summary.gain_psf_model_error,
                 GainSourceName(summary.gain_source));
     EXPECT_EQ(summary.gain_source, GainSource::kEstimated);
     EXPECT_LE(std::fabs(error), 0.05);

@@ -155,7 +155,7 @@ void EstimateGainAndRefit(const DetectOptions& options, const BackgroundMap& bac
   summary->gain_stars_e_per_adu = estimate.gain_e_per_adu;
   summary->gain_stars_sigma_e_per_adu = estimate.sigma_e_per_adu;
   summary->gain_noise_scale = estimate.noise_scale;
-  summary->gain_psf_mismatch = estimate.psf_mismatch;
+  summary->gain_psf_model_error = estimate.psf_model_error;
   // The background tiles' photon transfer, sampled at the tile centres, as a check.
   std::vector<double> levels, noises;
   for (int y = tile_px / 2; y < summary->height_px; y += tile_px)

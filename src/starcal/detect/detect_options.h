@@ -116,7 +116,7 @@ struct DetectSummary {
   int gain_stars = 0;
   double gain_stars_e_per_adu = kNaN, gain_stars_sigma_e_per_adu = kNaN;
   double gain_noise_scale = kNaN;
-  double gain_psf_mismatch = kNaN;
+  double gain_psf_model_error = kNaN;
   double gain_background_e_per_adu = kNaN, gain_background_sigma_e_per_adu = kNaN;
   std::string gain_reason;
   int components = 0;                  // connected components above threshold

@@ -236,7 +236,7 @@ GainEstimate EstimateGain(const std::vector<StarWindow>& windows, const std::vec
                           const std::vector<char>& usable, const GainEstimateOptions& options) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   GainEstimate out;
-  out.gain_e_per_adu = out.sigma_e_per_adu = out.noise_scale = out.psf_mismatch = kNaN;
+  out.gain_e_per_adu = out.sigma_e_per_adu = out.noise_scale = out.psf_model_error = kNaN;
   // Reused by the frames a thread detects (no fresh pages per frame).
   thread_local PixelTerms terms;
   terms.clear();
@@ -251,14 +251,14 @@ GainEstimate EstimateGain(const std::vector<StarWindow>& windows, const std::vec
   // Gaussian residual of mean mu, and pixels beyond clip_chi2 x mu left out. The model-error
   // coefficient gamma is kept >= 0 (fixed at 0 when it comes out negative, or when not fitted).
   Eigen::Vector3d theta(1.0, 0.0, 0.0);
-  bool fit_mismatch = options.fit_psf_mismatch;
+  bool fit_model_error = options.fit_psf_model_error;
   RegressionSums sums;
   for (int iteration = 0; iteration < 30; ++iteration) {
     sums = Sum(terms, theta, options.clip_chi2);
     Eigen::Vector3d next = Eigen::Vector3d::Zero();
-    if (fit_mismatch) next = sums.normal.ldlt().solve(sums.rhs);
-    if (!fit_mismatch || next[2] < 0) {
-      fit_mismatch = false;
+    if (fit_model_error) next = sums.normal.ldlt().solve(sums.rhs);
+    if (!fit_model_error || next[2] < 0) {
+      fit_model_error = false;
       next.head<2>() = sums.normal.topLeftCorner<2, 2>().ldlt().solve(sums.rhs.head<2>());
       next[2] = 0.0;
     }
@@ -270,12 +270,12 @@ GainEstimate EstimateGain(const std::vector<StarWindow>& windows, const std::vec
   sums = Sum(terms, theta, options.clip_chi2);
   // Fisher matrix of the coefficients fitted: the weights 1 / (2 mu^2) of squared Gaussian
   // residuals.
-  const int fitted = fit_mismatch ? 3 : 2;
+  const int fitted = fit_model_error ? 3 : 2;
   const Eigen::MatrixXd fisher = 0.5 * sums.normal.topLeftCorner(fitted, fitted);
   const double chi2 = 0.5 * sums.wrr;
   const int kept = static_cast<int>(sums.kept);
   const double alpha = theta[0], beta = theta[1];
-  out.psf_mismatch = theta[2];
+  out.psf_model_error = theta[2];
   out.pixels = kept;
   out.noise_scale = alpha;
   const Eigen::MatrixXd covariance = fisher.inverse();

@@ -24,7 +24,7 @@ struct GainEstimate {
   double gain_e_per_adu = 0.0;      // estimate (e/ADU); NaN when not measurable
   double sigma_e_per_adu = 0.0;     // its 1-sigma (e/ADU); NaN when not measurable
   double noise_scale = 0.0;         // fitted alpha: pixel variance / noise map^2 without star light
-  double psf_mismatch = 0.0;        // gamma: the PSF model error's variance gamma x F x m (ADU^2)
+  double psf_model_error = 0.0;        // gamma: the PSF model error's variance gamma x F x m (ADU^2)
   int stars = 0;                    // stars whose pixels were used
   int pixels = 0;                   // pixels in the final fit (after clipping)
   std::string reason;               // why not ok (empty when ok)
@@ -38,7 +38,7 @@ struct GainEstimateOptions {
   double max_relative_sigma = 0.2;  // sigma / gain above this: not ok
   double isolation_px = 8.0;     // stars with another star's fit centre closer than this are not used
   double clip_chi2 = 25.0;       // pixels with residual^2 / expected variance above this are left out
-  bool fit_psf_mismatch = true;  // fit the model-error variance gamma F m beside the photon noise
+  bool fit_psf_model_error = true;  // fit the model-error variance gamma F m beside the photon noise
 };
 
 // Estimates the gain from the stars' windows and converged PSF fits with background weights

@@ -164,7 +164,7 @@ nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames) {
                         {"gain_stars_e_per_adu", number_or_null(s.gain_stars_e_per_adu)},
                         {"gain_stars_sigma_e_per_adu", number_or_null(s.gain_stars_sigma_e_per_adu)},
                         {"gain_noise_scale", number_or_null(s.gain_noise_scale)},
-                        {"gain_psf_model_error", number_or_null(s.gain_psf_mismatch)},
+                        {"gain_psf_model_error", number_or_null(s.gain_psf_model_error)},
                         {"gain_background_e_per_adu", number_or_null(s.gain_background_e_per_adu)},
                         {"gain_background_sigma_e_per_adu", number_or_null(s.gain_background_sigma_e_per_adu)},
                         {"gain_reason", s.gain_reason},
