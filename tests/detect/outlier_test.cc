@@ -17,19 +17,8 @@ namespace {
 
 using testing::Nearest;
 
-image::RenderOptions Camera(uint64_t seed) {
-  image::RenderOptions o;
-  o.width_px = 800;
-  o.height_px = 800;
-  o.fwhm_px = 2.0;
-  o.sky_e_per_px = 50;
-  o.read_noise_e = 8;
-  o.gain_e_per_adu = 1.0;
-  o.bias_adu = 100;
-  o.full_well_e = 60000;
-  o.seed = seed;
-  return o;
-}
+// OG-VT-like noise, gain 1 e/ADU, FWHM 2 px, 800 x 800.
+image::RenderOptions Camera(uint64_t seed) { return testing::OgvtLikeCamera(2.0, 800, seed); }
 
 struct Shift {
   double max_px = 0, rms_px = 0;
