@@ -15,9 +15,9 @@ using testing::CramerRao;
 using testing::GridStars;
 using testing::Nearest;
 
-// OG-VT-like noise, gain 1 e/ADU.
+// OG-VT-like noise: read noise 8 e, sky 50 e per pixel, gain 1 e/ADU, bias 100 ADU.
 image::RenderOptions Camera(double fwhm_px, int size_px, uint64_t seed) {
-  return testing::OgvtLikeCamera(fwhm_px, size_px, seed);
+  return testing::NoisyCamera(size_px, size_px, fwhm_px, seed);
 }
 
 DetectOptions Options(double fwhm_px, CentroidMethod method) {

@@ -44,7 +44,8 @@ struct GainFrame {
 
 GainFrame RenderWithoutGain(double gain_e_per_adu, uint64_t seed) {
   GainFrame f;
-  f.camera = testing::OgvtLikeCamera(2.0, 640, seed, gain_e_per_adu);
+  f.camera = testing::NoisyCamera(640, 640, 2.0, seed);
+  f.camera.gain_e_per_adu = gain_e_per_adu;
   f.stars = testing::GridStars(f.camera, 20.0, 0.0, static_cast<unsigned>(seed) + 7);
   for (size_t i = 0; i < f.stars.size(); ++i) {
     const double snr = 50.0 * std::pow(8.0, (i % 16) / 15.0) * (i % 16 == 15 ? 0.999 : 1.0);  // 50 .. < 400
@@ -136,7 +137,7 @@ TEST(GainSource, KeywordOptionAndTooFewStars) {
   EXPECT_EQ(summary.gain_e_per_adu, 3.0);
 
   // Four stars: too few to estimate; the fit falls back to background weights, unchanged.
-  image::RenderOptions camera = testing::OgvtLikeCamera(2.0, 200, 701);
+  const image::RenderOptions camera = testing::NoisyCamera(200, 200, 2.0, 701);
   std::vector<image::RenderStar> stars = {{50.3, 50.2, 20000}, {150.1, 50.4, 20000}, {50.2, 149.7, 20000}, {149.6, 150.3, 20000}};
   image::Image few = image::RenderStarImage(stars, camera);
   few.metadata().erase("GAIN");

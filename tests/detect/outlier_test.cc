@@ -17,8 +17,7 @@ namespace {
 
 using testing::Nearest;
 
-// OG-VT-like noise, gain 1 e/ADU, FWHM 2 px, 800 x 800.
-image::RenderOptions Camera(uint64_t seed) { return testing::OgvtLikeCamera(2.0, 800, seed); }
+image::RenderOptions Camera(uint64_t seed) { return testing::NoisyCamera(800, 800, 2.0, seed); }
 
 struct Shift {
   double max_px = 0, rms_px = 0;

@@ -6,20 +6,6 @@
 
 namespace starcal::detect::testing {
 
-image::RenderOptions OgvtLikeCamera(double fwhm_px, int size_px, uint64_t seed, double gain_e_per_adu) {
-  image::RenderOptions o;
-  o.width_px = size_px;
-  o.height_px = size_px;
-  o.fwhm_px = fwhm_px;
-  o.sky_e_per_px = 50;
-  o.read_noise_e = 8;
-  o.gain_e_per_adu = gain_e_per_adu;
-  o.bias_adu = 100;
-  o.full_well_e = 60000;
-  o.seed = seed;
-  return o;
-}
-
 StarBound CramerRao(const image::RenderStar& star, const image::RenderOptions& o) {
   const double s = o.fwhm_px / 2.3548200450309493;
   const int r = static_cast<int>(std::ceil(6 * s)) + 2;
@@ -73,6 +59,20 @@ std::vector<image::RenderStar> GridStars(const image::RenderOptions& o, double s
     for (double x = spacing_px; x < o.width_px - spacing_px / 2; x += spacing_px)
       stars.push_back({x + phase(rng), y + phase(rng), flux_e});
   return stars;
+}
+
+image::RenderOptions NoisyCamera(int width_px, int height_px, double fwhm_px, uint64_t seed) {
+  image::RenderOptions o;
+  o.width_px = width_px;
+  o.height_px = height_px;
+  o.fwhm_px = fwhm_px;
+  o.sky_e_per_px = 50;
+  o.read_noise_e = 8;
+  o.gain_e_per_adu = 1.0;
+  o.bias_adu = 100;
+  o.full_well_e = 60000;
+  o.seed = seed;
+  return o;
 }
 
 int Nearest(const std::vector<Detection>& detections, double x_px, double y_px, double max_distance_px) {

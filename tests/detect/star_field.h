@@ -9,10 +9,6 @@
 
 namespace starcal::detect::testing {
 
-// OG-VT-like noise on a square frame of `size_px`: read noise 8 e, sky 50 e per pixel, bias
-// 100 ADU, full well 60000 e, PSF FWHM `fwhm_px`, noise seed `seed`, gain `gain_e_per_adu`.
-image::RenderOptions OgvtLikeCamera(double fwhm_px, int size_px, uint64_t seed, double gain_e_per_adu = 1.0);
-
 // Cramer-Rao bound for one star fitted with (x, y, flux, sigma, background) free.
 struct StarBound {
   double sigma_x_px = 0, sigma_y_px = 0;  // position 1-sigma
@@ -29,6 +25,10 @@ double FluxForSnr(double snr, double x_px, double y_px, const image::RenderOptio
 // seeded generator, all with flux_e.
 std::vector<image::RenderStar> GridStars(const image::RenderOptions& options, double spacing_px, double flux_e,
                                          unsigned seed);
+
+// A rendered camera with OG-VT-like noise: read noise 8 e, sky 50 e per pixel, gain 1 e/ADU,
+// bias 100 ADU, full well 60000 e, PSF FWHM fwhm_px, noise seed `seed`.
+image::RenderOptions NoisyCamera(int width_px, int height_px, double fwhm_px, uint64_t seed);
 
 // Index of the detection nearest to (x, y) within max_distance_px, or -1.
 int Nearest(const std::vector<Detection>& detections, double x_px, double y_px, double max_distance_px);

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numeric>
 
+#include "starcal/detect/internal/gaussian.h"
 #include "starcal/detect/internal/pixel_profile.h"
 #include "starcal/detect/internal/target_clones.h"
 
@@ -347,6 +348,77 @@ bool PhotonLike(const GainEstimate& stars, const BackgroundTransfer& background,
   const double combined = std::hypot(sigma_stars, background.sigma_per_adu);
   return from_stars - background.inverse_gain_per_adu <= tolerance_sigma * combined ||
          from_stars <= 2.0 * background.inverse_gain_per_adu;
+}
+
+// A converged PSF fit's flux, SNR, FWHM and sigma_px into `d`, and its centre for kPsfFit.
+void ApplyPsfFit(const Centroid& fit, CentroidMethod method, Detection* d) {
+  d->flux = fit.flux_adu;
+  d->snr = fit.snr;
+  d->fwhm_px = kFwhmPerSigma * fit.psf_sigma_px;
+  d->sigma_px = fit.sigma_px;
+  if (method == CentroidMethod::kPsfFit) {
+    d->x_px = fit.x_px;
+    d->y_px = fit.y_px;
+  }
+}
+
+// Without a gain: the gain estimated from the stars (`windows`, `fits` parallel to `detections`,
+// fitted with background weights), and, when that worked, every star refitted with it and its
+// detection updated (a star whose SNR then falls below min_snr is dropped).
+void EstimateGainAndRefit(const DetectOptions& options, const BackgroundMap& background, int tile_px,
+                          std::vector<StarWindow>* windows, std::vector<Centroid>* fits,
+                          std::vector<Detection>* detections, DetectSummary* summary) {
+  std::vector<char> usable(detections->size());
+  for (size_t i = 0; i < usable.size(); ++i)
+    usable[i] = ((*detections)[i].flags & (kFlagSaturated | kFlagEdge | kFlagBlended)) == 0;
+  const GainEstimate estimate = EstimateGain(*windows, *fits, usable, GainEstimateOptions{});
+
+  summary->gain_stars = estimate.stars;
+  summary->gain_stars_e_per_adu = estimate.gain_e_per_adu;
+  summary->gain_stars_sigma_e_per_adu = estimate.sigma_e_per_adu;
+  summary->gain_noise_scale = estimate.noise_scale;
+  summary->gain_psf_model_error = estimate.psf_model_error;
+  // The background tiles' photon transfer, sampled at the tile centres, as a check.
+  std::vector<double> levels, noises;
+  for (int y = tile_px / 2; y < summary->height_px; y += tile_px)
+    for (int x = tile_px / 2; x < summary->width_px; x += tile_px) {
+      levels.push_back(background.LevelAt(x, y));
+      noises.push_back(background.NoiseAt(x, y));
+    }
+  const BackgroundTransfer transfer = BackgroundPhotonTransfer(levels, noises);
+  if (transfer.ok && transfer.inverse_gain_per_adu > 0) {
+    summary->gain_background_e_per_adu = 1.0 / transfer.inverse_gain_per_adu;
+    summary->gain_background_sigma_e_per_adu =
+        transfer.sigma_per_adu / (transfer.inverse_gain_per_adu * transfer.inverse_gain_per_adu);
+  }
+  if (!estimate.ok) {
+    summary->gain_source = GainSource::kTooFewStars;
+    summary->gain_reason = estimate.reason;
+    return;
+  }
+  if (!PhotonLike(estimate, transfer, 5.0)) {
+    summary->gain_source = GainSource::kNotPhotonLike;
+    summary->gain_reason = "the stars' residuals give " + std::to_string(estimate.gain_e_per_adu) +
+                           " e/ADU, the background tiles' photon transfer 1 / " +
+                           std::to_string(transfer.inverse_gain_per_adu) + " e/ADU";
+    return;
+  }
+  summary->gain_source = GainSource::kEstimated;
+  summary->gain_e_per_adu = estimate.gain_e_per_adu;
+  summary->gain_sigma_e_per_adu = estimate.sigma_e_per_adu;
+  RefitWithGain(estimate.gain_e_per_adu, windows, fits);
+  std::vector<Detection> kept;
+  kept.reserve(detections->size());
+  for (size_t i = 0; i < detections->size(); ++i) {
+    Detection d = (*detections)[i];
+    if ((*fits)[i].ok) ApplyPsfFit((*fits)[i], options.centroid, &d);
+    if (!(d.snr >= options.min_snr)) {
+      ++summary->low_snr;
+      continue;
+    }
+    kept.push_back(d);
+  }
+  detections->swap(kept);
 }
 
 void RefitWithGain(double gain_e_per_adu, std::vector<StarWindow>* windows, std::vector<Centroid>* fits) {

@@ -14,7 +14,10 @@
 #include <string>
 #include <vector>
 
+#include "starcal/detect/background.h"
 #include "starcal/detect/centroid.h"
+#include "starcal/detect/detect_options.h"
+#include "starcal/detect/detection.h"
 
 namespace starcal::detect {
 
@@ -68,5 +71,17 @@ bool PhotonLike(const GainEstimate& stars, const BackgroundTransfer& background,
 // Refits each star whose fit is ok with the photon-noise term of gain_e_per_adu (windows[i]'s
 // gain is set to it), starting from its current fit; a refit that fails keeps the old fit.
 void RefitWithGain(double gain_e_per_adu, std::vector<StarWindow>* windows, std::vector<Centroid>* fits);
+
+// A converged PSF fit's flux, SNR, FWHM and sigma_px into `d`, and its centre for kPsfFit.
+void ApplyPsfFit(const Centroid& fit, CentroidMethod method, Detection* d);
+
+// The frame without a gain (DetectStars): the gain estimated from its stars (`windows`, `fits`
+// parallel to `detections`, fitted with background weights), checked against the background
+// tiles' photon transfer (`background`, tiles of tile_px), and, when accepted, every star
+// refitted with it and its detection updated (a star whose SNR then falls below min_snr is
+// dropped and counted). The gain fields of `summary` say what happened.
+void EstimateGainAndRefit(const DetectOptions& options, const BackgroundMap& background, int tile_px,
+                          std::vector<StarWindow>* windows, std::vector<Centroid>* fits,
+                          std::vector<Detection>* detections, DetectSummary* summary);
 
 }  // namespace starcal::detect

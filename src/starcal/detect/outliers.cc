@@ -21,7 +21,8 @@ void PixelFractions(int first, int count, double c, double s, std::vector<double
 
 }  // namespace
 
-int MaskOutlierPixels(const Centroid& fit, double k_sigma, double relative, StarWindow* w) {
+int MaskOutlierPixels(const Centroid& fit, double k_sigma, double relative, StarWindow* w,
+                      std::vector<PixelXY>* masked_pixels) {
   if (!fit.ok || !(fit.psf_sigma_px > 0)) return 0;
   std::vector<double> gx, gy;
   PixelFractions(w->x0, w->width, fit.x_px, fit.psf_sigma_px, &gx);
@@ -38,9 +39,24 @@ int MaskOutlierPixels(const Centroid& fit, double k_sigma, double relative, Star
       if (excess > k_sigma * std::sqrt(noise2 + star * inv_gain) && excess > relative * star) {
         w->usable[k] = 0;
         ++masked;
+        if (masked_pixels != nullptr) masked_pixels->push_back({w->x0 + xi, w->y0 + yi});
       }
     }
   return masked;
+}
+
+void CompleteWithModel(const Centroid& fit, const std::vector<char>& keep_out, StarWindow* w) {
+  if (!fit.ok || !(fit.psf_sigma_px > 0)) return;
+  std::vector<double> gx, gy;
+  PixelFractions(w->x0, w->width, fit.x_px, fit.psf_sigma_px, &gx);
+  PixelFractions(w->y0, w->height, fit.y_px, fit.psf_sigma_px, &gy);
+  for (int yi = 0; yi < w->height; ++yi)
+    for (int xi = 0; xi < w->width; ++xi) {
+      const int k = yi * w->width + xi;
+      if (w->usable[k] || (!keep_out.empty() && keep_out[k])) continue;
+      w->value_adu[k] = fit.background_adu + fit.flux_adu * gx[xi] * gy[yi];
+      w->usable[k] = 1;
+    }
 }
 
 bool StarBesideHotPixel(const image::Image& image, int hot_x, int hot_y, int radius_px, double level_adu,

@@ -15,6 +15,7 @@
 #include "starcal/core/rotation.h"
 #include "starcal/detect/detection.h"
 #include "starcal/image/image.h"
+#include "starcal/image/pixel_mask.h"
 
 namespace starcal::series {
 
@@ -32,6 +33,10 @@ struct CameraSpec {
   // focal_length_range_mm [min, max] (mm): identification searches this range.
   std::optional<std::pair<double, double>> focal_length_range_mm;
   Parity parity = Parity::kAuto;
+  // camera.bad_pixel_mask (SPEC section 4): the mask file (absolute; empty when not given) and
+  // its bad pixels, read with the manifest (null when not given).
+  std::string bad_pixel_mask_path;
+  std::shared_ptr<const image::PixelMask> bad_pixel_mask;
 };
 
 // Fields of view (deg, full angle across the sensor width) identification searches when the
@@ -97,8 +102,9 @@ struct Manifest {
 // What the frames carry: observed frames an image or detections; planned frames (`starcal
 // plan`) only their pointing (pointing_hint required), neither an image nor detections.
 // In-memory frames (library and Python callers) may give neither: the caller fills
-// FrameSpec::detections or FrameSpec::image afterwards.
-enum class FrameData { kObserved, kPlanned, kInMemory };
+// FrameSpec::detections or FrameSpec::image afterwards. A design manifest (`plan --design`)
+// gives no frames at all (`frames` absent or empty): camera, site and catalogue only.
+enum class FrameData { kObserved, kPlanned, kInMemory, kDesign };
 
 // How a manifest is read.
 struct ManifestOptions {
