@@ -19,12 +19,20 @@ const starcal::image::Image& Frame() {
   return frame;
 }
 
-void BM_DetectStars(benchmark::State& state) {
-  const starcal::image::Image& frame = Frame();
-  starcal::detect::DetectOptions options;
-  options.fwhm_guess_px = 2.0;
-  options.gain_e_per_adu = 1.0;
-  options.centroid = static_cast<CentroidMethod>(state.range(0));
+// The same frame without its GAIN keyword: the gain is estimated from the frame
+// (detect/gain_estimate.h) and the stars refitted with it.
+const starcal::image::Image& FrameWithoutGain() {
+  static const starcal::image::Image frame = [] {
+    starcal::image::Image f = Frame();
+    f.metadata().erase("GAIN");
+    return f;
+  }();
+  return frame;
+}
+
+// DetectStars on `frame` per iteration, the star count as a counter.
+void RunDetect(benchmark::State& state, const starcal::image::Image& frame,
+               const starcal::detect::DetectOptions& options) {
   size_t stars = 0;
   for (auto _ : state) {
     const auto found = starcal::detect::DetectStars(frame, options, nullptr);
@@ -32,6 +40,14 @@ void BM_DetectStars(benchmark::State& state) {
     benchmark::DoNotOptimize(found.data());
   }
   state.counters["stars"] = static_cast<double>(stars);
+}
+
+void BM_DetectStars(benchmark::State& state) {
+  starcal::detect::DetectOptions options;
+  options.fwhm_guess_px = 2.0;
+  options.gain_e_per_adu = 1.0;
+  options.centroid = static_cast<CentroidMethod>(state.range(0));
+  RunDetect(state, Frame(), options);
   state.SetLabel(starcal::detect::CentroidMethodName(options.centroid));
 }
 // The same frame with a bad-pixel mask of 500 pixels (the series hot-pixel map's size on a
@@ -81,5 +97,12 @@ BENCHMARK(BM_DetectStars)
     ->Arg(static_cast<int>(CentroidMethod::kWindowed))
     ->Arg(static_cast<int>(CentroidMethod::kFirstMoment))
     ->Unit(benchmark::kMillisecond);
+
+void BM_DetectStarsNoGain(benchmark::State& state) {
+  starcal::detect::DetectOptions options;
+  options.fwhm_guess_px = 2.0;
+  RunDetect(state, FrameWithoutGain(), options);
+}
+BENCHMARK(BM_DetectStarsNoGain)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -6,51 +6,10 @@
 
 #include "starcal/detect/internal/target_clones.h"
 #include "starcal/detect/internal/gaussian.h"
+#include "starcal/detect/internal/pixel_profile.h"
 
 namespace starcal::detect {
 namespace {
-
-
-// 1-D pixel-integrated Gaussian profile of the window's pixels and its derivatives with
-// respect to the centre c and the width s: g[i] = integral over pixel i.
-struct Profile1D {
-  std::vector<double> g, dg_dc, dg_ds;
-  void Compute(int first_pixel, int count, double c, double s) {
-    g.resize(count);
-    dg_dc.resize(count);
-    dg_ds.resize(count);
-    const double inv_s = 1.0 / s;
-    const double k = 0.5 * inv_s * inv_s;
-    double u = first_pixel - 0.5 - c;  // lower edge of the first pixel, relative to the centre
-    // Gaussian density at the edges u, u + 1, ...: exp(-k u^2) times ratios exp(-k (2u + 1))
-    // that shrink by exp(-2k) per edge (3 exp calls instead of one per edge), when no factor
-    // can overflow or underflow on the way; otherwise one exp per edge.
-    const double u_far = std::max(std::fabs(u), std::fabs(u + count));
-    const bool recurrence = k * (2.0 * u_far + 1.0) < 600.0 && k * u_far * u_far < 600.0;
-    double density = std::exp(-k * u * u);
-    double ratio = recurrence ? std::exp(-k * (2.0 * u + 1.0)) : 0.0;
-    const double ratio_step = recurrence ? std::exp(-2.0 * k) : 0.0;
-    double erf_lo = std::erf(u * inv_s * kInvSqrt2);
-    double den_lo = kInvSqrt2Pi * inv_s * density;
-    for (int i = 0; i < count; ++i) {
-      const double u_hi = u + 1.0;
-      if (recurrence) {
-        density *= ratio;
-        ratio *= ratio_step;
-      } else {
-        density = std::exp(-k * u_hi * u_hi);
-      }
-      const double erf_hi = std::erf(u_hi * inv_s * kInvSqrt2);
-      const double den_hi = kInvSqrt2Pi * inv_s * density;
-      g[i] = 0.5 * (erf_hi - erf_lo);
-      dg_dc[i] = -(den_hi - den_lo);
-      dg_ds[i] = -(u_hi * den_hi - u * den_lo) * inv_s;
-      u = u_hi;
-      erf_lo = erf_hi;
-      den_lo = den_hi;
-    }
-  }
-};
 
 struct FitState {
   Eigen::Matrix<double, 5, 5> hessian;  // J^T W J (Fisher matrix of the parameters)
@@ -221,13 +180,16 @@ Centroid WindowedCentroid(const StarWindow& w, double x_start, double y_start, d
   return c;
 }
 
-Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, double sigma_start, double flux_start) {
+Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, double sigma_start, double flux_start,
+                        bool single_step) {
   Eigen::Matrix<double, 5, 1> p;
   p << x_start, y_start, std::max(flux_start, 1e-3), std::clamp(sigma_start, 0.3, 8.0), 0.0;
   Profile1D px, py;
-  std::vector<double> weights, trial_weights;  // of the accepted model, of the trial
+  // Of the accepted model, of the trial; with the pixel arrays reused by a thread's fits.
+  thread_local std::vector<double> weights, trial_weights;
   const int n = w.width * w.height;
-  PixelArrays arrays;
+  thread_local PixelArrays arrays;
+  arrays.used = 0;
   for (std::vector<double>* v : {&arrays.gx, &arrays.dgx, &arrays.sgx, &arrays.gy, &arrays.dgy, &arrays.sgy, &arrays.value,
                                  &arrays.mask, &arrays.own_weight})
     v->resize(n);
@@ -253,7 +215,7 @@ Centroid PsfFitCentroid(const StarWindow& w, double x_start, double y_start, dou
     // that close to the minimum, so take it and stop. (Judged by chi^2 under the previous
     // model's weights, such a step was often rejected at the level of the weights' change, and
     // the damping loop then spent ~2 more evaluations per star for the same solution.)
-    if (lambda < 1e-2 && std::fabs(step[0]) < 2e-4 && std::fabs(step[1]) < 2e-4 && std::fabs(step[3]) < 1e-3) {
+    if (single_step || (lambda < 1e-2 && std::fabs(step[0]) < 2e-4 && std::fabs(step[1]) < 2e-4 && std::fabs(step[3]) < 1e-3)) {
       p = trial;
       converged = true;
       break;

@@ -8,6 +8,7 @@
 #include "starcal/detect/background.h"
 #include "starcal/detect/centroid.h"
 #include "starcal/detect/classify.h"
+#include "starcal/detect/gain_estimate.h"
 #include "starcal/detect/masked_pixels.h"
 #include "starcal/detect/outliers.h"
 #include "starcal/detect/segment.h"
@@ -167,9 +168,19 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
   // Gain: the option, else the image's GAIN keyword (e/ADU, as written by the renderer and by
   // most camera software), else unknown (0).
   double gain_e_per_adu = options.gain_e_per_adu;
+  summary.gain_source = GainSource::kOption;
   if (!(gain_e_per_adu > 0)) {
     const std::optional<double> keyword = image.MetadataNumber("GAIN");
     gain_e_per_adu = keyword && *keyword > 0 ? *keyword : 0.0;
+    summary.gain_source = gain_e_per_adu > 0 ? GainSource::kKeyword : GainSource::kNotEstimated;
+  }
+  // Without a gain, the windows and fits of the stars are kept for the estimate and the refit.
+  const bool estimate_gain = !(gain_e_per_adu > 0) && options.estimate_gain;
+  std::vector<StarWindow> star_windows;
+  std::vector<Centroid> star_fits;
+  if (gain_e_per_adu > 0) {
+    summary.gain_e_per_adu = gain_e_per_adu;
+    summary.gain_sigma_e_per_adu = 0.0;
   }
   std::vector<Detection> detections;
   detections.reserve(peaks.size());
@@ -336,16 +347,7 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
     d.flux = moment.flux_adu;
     d.snr = moment.snr;
     d.fwhm_px = kFwhmPerSigma * moment.psf_sigma_px;
-    if (fit.ok) {
-      d.flux = fit.flux_adu;
-      d.snr = fit.snr;
-      d.fwhm_px = kFwhmPerSigma * fit.psf_sigma_px;
-      d.sigma_px = fit.sigma_px;
-      if (options.centroid == CentroidMethod::kPsfFit) {
-        d.x_px = fit.x_px;
-        d.y_px = fit.y_px;
-      }
-    }
+    if (fit.ok) ApplyPsfFit(fit, options.centroid, &d);
     // The moment centroids weigh every pixel: the ones left out take the fitted model's values.
     const StarWindow* moment_window = &window;
     if (options.centroid != CentroidMethod::kPsfFit && fit.ok &&
@@ -377,7 +379,12 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
       continue;
     }
     detections.push_back(d);
+    if (estimate_gain) {
+      star_windows.push_back(std::move(window));  // refilled for the next star
+      star_fits.push_back(fit);
+    }
   }
+  if (estimate_gain) EstimateGainAndRefit(options, background, tile_px, &star_windows, &star_fits, &detections, &summary);
 
   // One star reached from two peaks: keep the first (brightest peak order is not guaranteed,
   // so keep the higher flux).

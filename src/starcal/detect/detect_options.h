@@ -1,5 +1,6 @@
 #pragma once
 // Options and per-frame summary of star detection.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,21 @@ const char* CentroidMethodName(CentroidMethod method);
 // Parses the names above; returns false for anything else.
 bool ParseCentroidMethod(const std::string& name, CentroidMethod* method);
 
+// Where the gain (e/ADU) of the PSF fit's photon-noise term came from.
+enum class GainSource {
+  kOption,        // DetectOptions::gain_e_per_adu
+  kKeyword,       // the image's GAIN keyword
+  kEstimated,     // estimated from the frame's stars' fit residuals (detect/gain_estimate.h)
+  kTooFewStars,   // estimate tried, not enough star signal: background weights only
+  kNotPhotonLike, // the stars' excess variance is far above the background's photon transfer
+                  // (another noise or a PSF unlike the model): background weights only
+  kNotEstimated,  // DetectOptions::estimate_gain false: background weights only
+};
+
+// "option", "keyword", "estimated", "none (too few stars)", "none (star residuals not photon
+// noise)", "none (not estimated)".
+const char* GainSourceName(GainSource source);
+
 struct DetectOptions {
   // Background and noise maps: tile size (px; 0 = min(width, height) / 12 clamped to
   // [32, 128]) and sigma-clipping of the sampled tile pixels.
@@ -44,6 +60,9 @@ struct DetectOptions {
   // image's GAIN keyword if present, else unknown (only the background noise map is used, and
   // sigma_px of bright stars is then optimistic).
   double gain_e_per_adu = 0.0;
+  // Without a gain (option or GAIN keyword): estimate it from the stars' PSF-fit residuals
+  // (detect/gain_estimate.h) and refit the stars with it; false = background weights only.
+  bool estimate_gain = true;
   // Saturation level (ADU); 0 = the image's saturation_adu() (SATURATE keyword or format max).
   double saturation_adu = 0.0;
   // Hot pixel / cosmic ray: mean of the 4 neighbours below this fraction of the peak (both
@@ -97,6 +116,22 @@ struct DetectSummary {
   double latent_level_adu = 0.0;
   double latent_noise_adu = 0.0;
   double clipped_fraction = 0.0;
+  // Gain of the PSF fit's photon-noise term (e/ADU; NaN when none), its 1-sigma (e/ADU; 0 when
+  // given, NaN when none), where it came from, and of an estimate (detect/gain_estimate.h): the
+  // stars used, the star residuals' gain with its 1-sigma, the fitted background variance in
+  // their windows over the noise map's, the PSF model error's coefficient gamma (variance
+  // gamma x F x m), the background tiles' photon-transfer gain with its 1-sigma (all NaN when
+  // not measured) and, when an estimate was tried and not used, why.
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double gain_e_per_adu = kNaN;
+  double gain_sigma_e_per_adu = kNaN;
+  GainSource gain_source = GainSource::kNotEstimated;
+  int gain_stars = 0;
+  double gain_stars_e_per_adu = kNaN, gain_stars_sigma_e_per_adu = kNaN;
+  double gain_noise_scale = kNaN;
+  double gain_psf_model_error = kNaN;
+  double gain_background_e_per_adu = kNaN, gain_background_sigma_e_per_adu = kNaN;
+  std::string gain_reason;
   int components = 0;                  // connected components above threshold
   int too_large = 0;                   // components over max_component_px (skipped)
   int hot_pixels = 0;                  // hot pixels and cosmic-ray hits rejected

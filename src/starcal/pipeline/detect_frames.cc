@@ -207,6 +207,8 @@ series::Manifest DetectedManifest(const series::Manifest& m, const std::vector<F
 }
 
 nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames, const SeriesMasks* masks) {
+  // A number, or null when not finite (JSON has no NaN).
+  auto number_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
   nlohmann::json list = nlohmann::json::array();
   int ok = 0, unusable = 0, unreadable = 0;
   long long stars = 0;
@@ -234,6 +236,18 @@ nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames, c
                                          {"latent_level_adu", s.latent_level_adu},
                                          {"latent_sigma_adu", s.latent_noise_adu},
                                          {"clipped_fraction", s.clipped_fraction}}},
+                        {"gain_e_per_adu", number_or_null(s.gain_e_per_adu)},
+                        {"gain_sigma_e_per_adu", number_or_null(s.gain_sigma_e_per_adu)},
+                        {"gain_source", detect::GainSourceName(s.gain_source)},
+                        {"gain_stars", s.gain_stars},
+                        {"gain_stars_e_per_adu", number_or_null(s.gain_stars_e_per_adu)},
+                        {"gain_stars_sigma_e_per_adu", number_or_null(s.gain_stars_sigma_e_per_adu)},
+                        {"gain_noise_scale", number_or_null(s.gain_noise_scale)},
+                        {"gain_psf_model_error", number_or_null(s.gain_psf_model_error)},
+                        {"gain_background_e_per_adu", number_or_null(s.gain_background_e_per_adu)},
+                        {"gain_background_sigma_e_per_adu", number_or_null(s.gain_background_sigma_e_per_adu)},
+                        {"gain_reason", s.gain_reason},
+                        {"background_noise_e", number_or_null(s.noise_median_adu * s.gain_e_per_adu)},
                         {"components", s.components},
                         {"too_large", s.too_large},
                         {"hot_pixels_rejected", s.hot_pixels},
@@ -245,7 +259,7 @@ nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames, c
                         {"non_finite_pixels", s.non_finite_pixels},
                         {"hot_pixel_candidates", s.hot_pixel_candidates.size()},
                         {"redetected_with_hot_pixel_map", f.redetected},
-                        {"psf_fwhm_px", std::isfinite(s.psf_fwhm_px) ? nlohmann::json(s.psf_fwhm_px) : nlohmann::json()},
+                        {"psf_fwhm_px", number_or_null(s.psf_fwhm_px)},
                         {"seconds", f.seconds}};
     list.push_back(j);
   }
