@@ -17,10 +17,11 @@ UNITY ?= ON
 UNITY_BATCH ?= 16
 UNITY_FLAGS = -DCMAKE_UNITY_BUILD=$(UNITY) -DCMAKE_UNITY_BUILD_BATCH_SIZE=$(UNITY_BATCH)
 SAN_BUILD ?= build-sanitize
-# The long accuracy runs left out of the sanitized suite (1 350 of its 1 950 CPU seconds; with
-# them CI took 47 min): each repeats, on more frames or more noise draws, code that shorter sanitized
-# tests run too (docs/robustness.md lists the sibling of each). `make test` runs them all.
-SAN_LONG_TESTS = LisSimulated\.(SmallCameraStellarium|OgvtStellarium)$$|ImagesEndToEnd\.|ModelSelection\.FullSeries|FalseDetections\.PureNoiseFullFrame|CentroidAccuracy\..*/[23]$$|GaugeFixedPolynomial\.OrthogonalityByNumericalIntegration|PlanMonteCarlo\.|OpenCvExport\.(PolynomialField|BrownConrady)|Tetra3RealFrames\.ChosenModel
+# The long runs left out of the sanitized suite (1 350 of its 1 950 CPU seconds in session 4, with
+# them CI took 47 min; the last four 270 s of its ~700 in session 6): each repeats, on more frames
+# or more noise draws or through the whole CLI, code that shorter sanitized tests run too
+# (docs/robustness.md lists the sibling of each). `make test` runs them all.
+SAN_LONG_TESTS = LisSimulated\.(SmallCameraStellarium|OgvtStellarium)$$|ImagesEndToEnd\.|ModelSelection\.FullSeries|FalseDetections\.PureNoiseFullFrame|CentroidAccuracy\..*/[23]$$|GaugeFixedPolynomial\.OrthogonalityByNumericalIntegration|PlanMonteCarlo\.|OpenCvExport\.(PolynomialField|BrownConrady)|Tetra3RealFrames\.ChosenModel|Resumption\.KilledRun|HotPixelMap\.RecoversStatic|report_browser_test|PlanDesign\.
 # Extra ctest arguments of the sanitized run (SAN_CTEST_ARGS= for every test, or e.g.
 # SAN_CTEST_ARGS="-L test_core" for a subset).
 SAN_CTEST_ARGS ?= -E '$(SAN_LONG_TESTS)'
