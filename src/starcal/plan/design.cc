@@ -133,25 +133,18 @@ std::vector<FieldCandidate> TryFields(const series::Manifest& m, const catalog::
     f.dec_deg = b.dec_rad * kRadToDeg;
     fields.push_back(f);
   };
-  if (m.site) {
-    for (double el : options.elevations_deg)
-      for (double az = 0; az < 360 - 1e-9; az += options.azimuth_step_deg) {
-        FieldCandidate f;
-        f.azimuth_deg = az;
-        f.elevation_deg = el;
-        add(f);
-        if (el >= 90 - 1e-9) break;  // the zenith has one azimuth
-      }
-  } else {
-    for (double dec : options.declinations_deg)
-      for (double ra = 0; ra < 360 - 1e-9; ra += options.ra_step_deg) {
-        FieldCandidate f;
-        f.ra_deg = ra;
-        f.dec_deg = dec;
-        add(f);
-        if (std::abs(dec) >= 90 - 1e-9) break;
-      }
-  }
+  // A grid of fields: ground, elevation x azimuth of the mount; space, declination x RA. The
+  // zenith (or a pole) has one field.
+  const std::vector<double>& heights = m.site ? options.elevations_deg : options.declinations_deg;
+  const double around_step_deg = m.site ? options.azimuth_step_deg : options.ra_step_deg;
+  for (double height : heights)
+    for (double around = 0; around < 360 - 1e-9; around += around_step_deg) {
+      FieldCandidate f;
+      (m.site ? f.elevation_deg : f.dec_deg) = height;
+      (m.site ? f.azimuth_deg : f.ra_deg) = around;
+      add(f);
+      if (std::abs(height) >= 90 - 1e-9) break;
+    }
   // Every field with the frame's N stars serves the plan equally (it uses the N brightest); of
   // those, the highest elevation (least refraction and extinction), then the most stars.
   const int wanted = options.plan.stars_per_frame;
