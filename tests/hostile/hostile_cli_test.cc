@@ -329,6 +329,9 @@ TEST_F(Hostile, DetectionOptionsOnDetectionsFramesAreRefused) {
     const LimitedRun r = Starcal({command, Manifest(), "--out", "out", "--threshold-sigma", "4", "--min-snr", "10"});
     if (r.err.find("Plotly") != std::string::npos) continue;  // run without Plotly.js: refused before the work
     Expect(r, 2, {"--threshold-sigma, --min-snr: frame f1 of ", "m.json gives detections, not an image, so detection does not run"});
+    const LimitedRun map = Starcal({command, Manifest(), "--out", "out", "--no-hot-pixel-map"});
+    if (map.err.find("Plotly") != std::string::npos) continue;
+    Expect(map, 2, {"--no-hot-pixel-map: frame f1 of ", "m.json gives detections, not an image"});
   }
 }
 

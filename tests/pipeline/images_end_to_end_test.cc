@@ -202,5 +202,89 @@ TEST(ImagesEndToEnd, DetectedImagesCalibrateAsWellAsExactNoiseDetections) {
   EXPECT_GT(ratio, 0.75);
 }
 
+// identify / calibrate / run on image frames apply the series hot-pixel map as `starcal detect`
+// does: IdentifyFrames on the images gives the map of DetectFrames and, star for star, the
+// positions identified from detect's CSVs; without the map some star near a hot pixel moves.
+TEST(ImagesEndToEnd, IdentifyOnImagesMasksTheSeriesHotPixelMapAsDetectDoes) {
+  catalog::CatalogOptions co;
+  catalog::Catalog cat;
+  try {
+    cat = catalog::Catalog::Load(co);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no default catalogue: " << e.what();
+  }
+  sim::SimulationOptions o = sim::SimulationOptions::Tetra3();
+  o.frames = 8;
+  o.rotation_step_deg = 40.0;
+  o.stars_per_frame = 200;
+  o.exposure_ms = 500;
+  o.seed = 3;
+  o.images.enabled = true;
+  o.images.f_number = 1.9;
+  o.images.hot_pixel_fraction = 1e-3;  // ~790 static hot pixels: many beside stars
+  const std::string dir = FreshDir("starcal_images_hot_map");
+  sim::SimulateSeries(o, cat, co, dir + "/sim");
+  const series::Manifest m = series::ReadManifest(dir + "/sim/manifest.json");
+  DetectFramesOptions d;
+  d.num_threads = 2;
+  d.detect.fwhm_guess_px = o.images.fwhm_px;
+  SeriesMasks detect_masks;
+  const auto detected = DetectFrames(m, d, dir + "/det", nullptr, &detect_masks);
+  WriteFileAtomic(dir + "/det/manifest.json", series::ManifestToJson(DetectedManifest(m, detected), dir + "/det").dump(2));
+  IdentifyOptions io;
+  io.num_threads = 2;
+  io.detection = d.detect;
+  const auto from_csv = IdentifyFrames(series::ReadManifest(dir + "/det/manifest.json"), cat, io);
+  SeriesMasks masks;
+  int progress_calls = 0, last_done = 0;
+  const auto from_images = IdentifyFrames(m, cat, io, [&](int done, int total) {
+    ++progress_calls;
+    EXPECT_EQ(total, 2 * o.frames);  // detection, then identification
+    last_done = done;
+  }, &masks);
+  IdentifyOptions no_map = io;
+  no_map.hot_pixel_map = false;
+  SeriesMasks no_masks;
+  const auto without_map = IdentifyFrames(m, cat, no_map, nullptr, &no_masks);
+  EXPECT_EQ(progress_calls, 2 * o.frames);
+  EXPECT_EQ(last_done, 2 * o.frames);
+  ASSERT_TRUE(masks.hot_pixel_map);
+  EXPECT_FALSE(no_masks.hot_pixel_map);
+  EXPECT_GT(masks.hot_pixels.size(), 100u);
+  ASSERT_EQ(masks.hot_pixels.size(), detect_masks.hot_pixels.size());
+  for (size_t k = 0; k < masks.hot_pixels.size(); ++k) {
+    EXPECT_EQ(masks.hot_pixels[k].x_px, detect_masks.hot_pixels[k].x_px);
+    EXPECT_EQ(masks.hot_pixels[k].y_px, detect_masks.hot_pixels[k].y_px);
+  }
+  EXPECT_EQ(masks.frames_redetected, detect_masks.frames_redetected);
+  ASSERT_EQ(from_images.size(), from_csv.size());
+  int stars = 0, moved_without_map = 0;
+  double max_csv_difference_px = 0, max_no_map_shift_px = 0;
+  for (size_t i = 0; i < from_images.size(); ++i) {
+    ASSERT_EQ(from_images[i].status, calibrate::FrameStatus::kOk) << from_images[i].reason;
+    const auto& a = from_images[i].identification.stars;
+    const auto& b = from_csv[i].identification.stars;
+    ASSERT_EQ(a.size(), b.size()) << from_images[i].frame_id;
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].catalog_id, b[k].catalog_id);
+      max_csv_difference_px = std::max(max_csv_difference_px, (a[k].measured_px - b[k].measured_px).norm());
+      ++stars;
+      for (const auto& c : without_map[i].identification.stars)
+        if (c.catalog_id == a[k].catalog_id) {
+          const double shift = (c.measured_px - a[k].measured_px).norm();
+          max_no_map_shift_px = std::max(max_no_map_shift_px, shift);
+          moved_without_map += shift > 1e-6;
+        }
+    }
+  }
+  std::printf("%zu hot pixels in the map (%d frames detected again); %d identified stars, images vs detect's CSVs "
+              "max %.2e px; without the map %d stars move, max %.4f px\n",
+              masks.hot_pixels.size(), masks.frames_redetected, stars, max_csv_difference_px, moved_without_map,
+              max_no_map_shift_px);
+  EXPECT_GT(stars, 8 * 50);
+  EXPECT_LT(max_csv_difference_px, 1e-4);  // the CSV's printed digits
+  EXPECT_GT(moved_without_map, 0);
+}
+
 }  // namespace
 }  // namespace starcal::pipeline

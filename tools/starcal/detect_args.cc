@@ -11,7 +11,10 @@ void AddDetectionArgs(CLI::App* sub, DetectionArgs* a) {
           ->check(CLI::Range(0.5, 30.0))->capture_default_str(),
       sub->add_option("--gain", o.gain_e_per_adu, "Gain (e/ADU); 0 = the image's GAIN keyword, else unknown")
           ->check(CLI::Range(0.0, 1e6))->capture_default_str(),
-      sub->add_option("--min-snr", o.min_snr, "Drop detections below this SNR")->check(CLI::Range(0.0, 1e6))->capture_default_str()};
+      sub->add_option("--min-snr", o.min_snr, "Drop detections below this SNR")->check(CLI::Range(0.0, 1e6))->capture_default_str(),
+      sub->add_flag("--no-hot-pixel-map", a->no_hot_pixel_map,
+                    "Do not build the series hot-pixel map (pixels that are single-pixel events in >= max(3, 50 %) of "
+                    "the frames, masked in every frame); camera.bad_pixel_mask is applied either way")};
 }
 
 std::vector<std::string> GivenDetectionArgs(const DetectionArgs& a) {
@@ -25,7 +28,8 @@ nlohmann::json DetectionArgsJson(const DetectionArgs& a) {
   return {{"threshold_sigma", a.options.threshold_sigma},
           {"fwhm_px", a.options.fwhm_guess_px},
           {"gain_e_per_adu", a.options.gain_e_per_adu},
-          {"min_snr", a.options.min_snr}};
+          {"min_snr", a.options.min_snr},
+          {"hot_pixel_map", !a.no_hot_pixel_map}};
 }
 
 }  // namespace starcal::cli

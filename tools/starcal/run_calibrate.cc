@@ -187,6 +187,8 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   const pipeline::RunResult run = pipeline::Run(options, m, cat, hooks);
   for (const auto& w : run.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   for (const auto& note : run.notes) std::printf("%s\n", note.c_str());
+  if (run.masks.hot_pixel_map || run.masks.given_mask_pixels > 0)
+    std::printf("%s\n", pipeline::SeriesMasksLine(run.masks).c_str());
   const calibrate::CalibrationResult& result = run.calibration;
   const std::vector<calibrate::CalibrationFrame>& frames = run.frames;
   const std::vector<calibrate::FrameReport>& reports = run.reports;
@@ -337,7 +339,8 @@ Command AddAttitude(CLI::App& app) {
     io.camera = cam;
     io.guided.fit_focal_length = false;
     ProgressPrinter progress("attitude", a->id.quiet);
-    auto reports = pipeline::IdentifyFrames(m, cat, io, std::ref(progress));
+    pipeline::SeriesMasks masks;
+    auto reports = pipeline::IdentifyFrames(m, cat, io, std::ref(progress), &masks);
     RequireIdentifiedFrame(reports, m.path);
     std::vector<int> frame_of_report;
     auto frames = pipeline::CalibrationFrames(reports, &frame_of_report);
@@ -356,6 +359,7 @@ Command AddAttitude(CLI::App& app) {
       if (frame_of_report[i] >= 0) reports[i].solution = result.frames[frame_of_report[i]];
     MakeDirectories(a->out);
     WriteFrameTables(a->out, reports, &result, frame_of_report);
+    if (pipeline::WriteHotPixelsCsv(a->out, &masks)) std::printf("%s\n", pipeline::SeriesMasksLine(masks).c_str());
     std::printf("%s; residual RMS %.4f um (%.4f px) per axis over %d stars, %d rejected\n",
                 IdentificationSummary(reports).c_str(), result.fit.residual_rms_um,
                 result.fit.residual_rms_um / cam.sensor.pixel_pitch_um, n, result.fit.rejected);

@@ -24,7 +24,6 @@ Command AddDetect(CLI::App& app) {
     DetectionArgs detection;
     int max_stars = 0;
     bool quiet = false;
-    bool no_hot_pixel_map = false;
   };
   auto a = std::make_shared<Args>();
   sub->add_option("manifest", a->manifest, "Series manifest (JSON)")->required();
@@ -36,9 +35,6 @@ Command AddDetect(CLI::App& app) {
   AddDetectionArgs(sub, &a->detection);
   sub->add_option("--max-stars", a->max_stars, "Keep at most this many stars per frame (0 = all)")
       ->check(CLI::Range(0, 1000000))->capture_default_str();
-  sub->add_flag("--no-hot-pixel-map", a->no_hot_pixel_map,
-                "Do not build the series hot-pixel map (pixels that are single-pixel events in >= max(3, 50 %) of the "
-                "frames, masked in every frame); camera.bad_pixel_mask is applied either way");
   sub->add_flag("--quiet", a->quiet, "No progress output");
   Runner run = [a]() {
     const series::Manifest m = ReadManifestForCommand(a->manifest);
@@ -49,7 +45,7 @@ Command AddDetect(CLI::App& app) {
                         : a->centroid == "windowed" ? detect::CentroidMethod::kWindowed
                                                     : detect::CentroidMethod::kFirstMoment;
     o.detect.max_stars = a->max_stars;
-    o.hot_pixel_map = !a->no_hot_pixel_map;
+    o.hot_pixel_map = !a->detection.no_hot_pixel_map;
     std::string why;
     if (!o.IsValid(&why)) throw OptionsError("detect: " + why);
     ProgressPrinter progress("detect", a->quiet);
@@ -57,8 +53,7 @@ Command AddDetect(CLI::App& app) {
     const auto frames = pipeline::DetectFrames(m, o, a->out, std::ref(progress), &masks);
     nlohmann::json options = {{"threads", a->threads},
                               {"centroid", detect::CentroidMethodName(o.detect.centroid)},
-                              {"max_stars", a->max_stars},
-                              {"hot_pixel_map", o.hot_pixel_map}};
+                              {"max_stars", a->max_stars}};
     options.update(DetectionArgsJson(a->detection));
     nlohmann::json summary = pipeline::DetectionSummaryJson(frames, &masks);
     summary["provenance"] = Provenance(CommandLine(), options, &m);
@@ -81,10 +76,7 @@ Command AddDetect(CLI::App& app) {
                 summary["frames_ok"].get<int>(), frames.size(), summary["frames_unusable"].get<int>(),
                 summary["frames_unreadable"].get<int>(), summary["stars_per_ok_frame"].get<double>(), a->out.c_str());
     if (o.hot_pixel_map || masks.given_mask_pixels > 0)
-      std::printf("masked in every frame: %lld pixels (bad-pixel mask %lld, hot-pixel map %zu: events in >= %d of %d frames; "
-                  "%d frames detected again with it)\n",
-                  masks.masked_pixels, masks.given_mask_pixels, masks.hot_pixels.size(), masks.min_frames_seen,
-                  masks.frames_searched, masks.frames_redetected);
+      std::printf("%s\n", pipeline::SeriesMasksLine(masks).c_str());
     return 0;
   };
   return {sub, run};

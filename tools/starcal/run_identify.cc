@@ -30,6 +30,7 @@ pipeline::IdentifyOptions MakeIdentifyOptions(const IdentifyArgs& a) {
   o.guided.final_tolerance_px = a.tolerance_px;
   o.detection = a.detection.options;
   o.detection_options_given = GivenDetectionArgs(a.detection);
+  o.hot_pixel_map = !a.detection.no_hot_pixel_map;
   return o;
 }
 
@@ -55,12 +56,14 @@ Command AddIdentify(CLI::App& app) {
     pipeline::CheckDetectionOptionsApply(m, options);  // before the work
     const catalog::Catalog cat = LoadCatalogFor(m, a->id.quiet);
     ProgressPrinter progress("identify", a->id.quiet);
-    const auto reports = pipeline::IdentifyFrames(m, cat, options, std::ref(progress));
+    pipeline::SeriesMasks masks;
+    const auto reports = pipeline::IdentifyFrames(m, cat, options, std::ref(progress), &masks);
     if (!a->id.quiet)
       for (const auto& r : reports) std::printf("%s\n", FrameIdentificationLine(r).c_str());
     RequireIdentifiedFrame(reports, m.path);
     MakeDirectories(a->out);
     WriteFrameTables(a->out, reports, nullptr, {});
+    if (pipeline::WriteHotPixelsCsv(a->out, &masks)) std::printf("%s\n", pipeline::SeriesMasksLine(masks).c_str());
     nlohmann::json summary = {{"summary", IdentificationSummary(reports)},
                               {"provenance", Provenance(CommandLine(), IdentifyArgsJson(a->id), &m)}};
     WriteFileAtomic(a->out + "/identify.json", summary.dump(2) + "\n");

@@ -182,6 +182,35 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
     summary.gain_e_per_adu = gain_e_per_adu;
     summary.gain_sigma_e_per_adu = 0.0;
   }
+  // Sharp pixels (hot pixels, cosmic-ray tracks): judged with the gain when there is one.
+  const bool sharp_on = options.sharp_pixel_sigma > 0;
+  const SharpPixelTest sharp =
+      SharpPixelTest::ForPsfSigma(options.hot_pixel_min_sigma_px, options.sharp_pixel_sigma, saturation);
+  const double inv_gain = gain_e_per_adu > 0 ? 1.0 / gain_e_per_adu : 0.0;
+  // A single-pixel event at (x, y) above level_adu: the mean of its 4 row and column neighbours
+  // below hot_pixel_neighbour_ratio of its excess (any PSF wider than a pixel has more), not
+  // saturated.
+  auto single_pixel_event = [&](int x, int y, double level_adu) {
+    if (image.at(x, y) >= saturation - 0.5) return false;
+    double sum = 0;
+    int count = 0;
+    const int axis[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (const auto& o : axis) {
+      const int u = x + o[0], v = y + o[1];
+      if (u < 0 || v < 0 || u >= image.width_px() || v >= image.height_px()) continue;
+      sum += image.at(u, v) - level_adu;
+      ++count;
+    }
+    return count > 0 && sum / count < options.hot_pixel_neighbour_ratio * (image.at(x, y) - level_adu);
+  };
+  // Whether the brightest pixel near peak (x, y) is a hot pixel or a track's, not a star's.
+  auto event_peak = [&](int x, int y) {
+    BrightestNear(image, &x, &y);
+    const double level_here = background.LevelAt(x, y);
+    if (image.at(x, y) >= saturation - 0.5) return false;
+    return single_pixel_event(x, y, level_here) ||
+           (sharp_on && sharp.IsSharp(image, x, y, level_here, background.NoiseAt(x, y), inv_gain));
+  };
   std::vector<Detection> detections;
   detections.reserve(peaks.size());
   StarWindow window, completed;
@@ -195,30 +224,31 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
     int px = peak.x, py = peak.y;
     BrightestNear(image, &px, &py);
     double level = background.LevelAt(px, py), noise = background.NoiseAt(px, py);
-    // Hot pixel or cosmic ray: a peak without the neighbours any PSF wider than a pixel has.
     double peak_value = image.at(px, py) - level;
-    double neighbours = 0;
-    int neighbour_count = 0;
-    const int offsets[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-    for (const auto& o : offsets) {
-      const int u = px + o[0], v = py + o[1];
-      if (u < 0 || v < 0 || u >= image.width_px() || v >= image.height_px()) continue;
-      neighbours += image.at(u, v) - level;
-      ++neighbour_count;
-    }
-    const bool saturated_peak = image.at(px, py) >= saturation - 0.5;
     int hot_x = -1, hot_y = -1;  // a hit beside the star that outshone it (masked below)
-    if (!saturated_peak && neighbour_count > 0 &&
-        neighbours / neighbour_count < options.hot_pixel_neighbour_ratio * peak_value) {
+    // A single-pixel event (the series hot-pixel map's candidates), or a pixel of a track.
+    const bool single_pixel = single_pixel_event(px, py, level);
+    if (single_pixel || (sharp_on && sharp.IsSharp(image, px, py, level, noise, inv_gain))) {
       int star_x, star_y;
       if (options.outlier_sigma == 0 ||
           !StarBesideHotPixel(image, px, py, radius - 1, level, options.threshold_sigma * noise,
-                              options.hot_pixel_neighbour_ratio, &star_x, &star_y)) {
+                              options.hot_pixel_neighbour_ratio, &star_x, &star_y, sharp_on ? &sharp : nullptr,
+                              noise, inv_gain)) {
         ++summary.hot_pixels;
-        summary.hot_pixel_candidates.push_back({px, py});
+        if (single_pixel) summary.hot_pixel_candidates.push_back({px, py});
         continue;
       }
-      summary.hot_pixel_candidates.push_back({px, py});
+      if (single_pixel) summary.hot_pixel_candidates.push_back({px, py});
+      // The star beside the hit is a peak of this component of its own: measured as that one.
+      bool own_peak = false;
+      for (size_t other = peak.group; peak.group >= 0 && other < peaks.size() && peaks[other].group == peak.group; ++other)
+        if (other != peak_index && std::abs(peaks[other].x - star_x) <= 2 && std::abs(peaks[other].y - star_y) <= 2 &&
+            !event_peak(peaks[other].x, peaks[other].y))
+          own_peak = true;
+      if (own_peak) {
+        ++summary.hot_pixels;
+        continue;
+      }
       hot_x = px;
       hot_y = py;
       px = star_x;
@@ -290,6 +320,7 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
       other_peak.assign(window.width * window.height, 0);
       for (size_t other = peak.group; other < peaks.size() && peaks[other].group == peak.group; ++other) {
         if (other == peak_index) continue;
+        if (event_peak(peaks[other].x, peaks[other].y)) continue;  // a hit: its pixels are masked below
         const int ox = peaks[other].x, oy = peaks[other].y;
         for (int y = window.y0; y <= y1; ++y)
           for (int x = window.x0; x <= x1; ++x) {
@@ -304,6 +335,8 @@ std::vector<Detection> DetectFilled(const image::Image& image, const DetectOptio
           }
       }
     }
+    // Hot pixels and cosmic-ray tracks in the window: never part of the star.
+    if (sharp_on && MaskSharpPixels(image, sharp, level, &window) > 0) flags |= kFlagOutlierMasked;
     const Centroid moment = FirstMomentCentroid(window, options.centroid_threshold_sigma * noise);
     if (!moment.ok) continue;
     // The hit beside the star: left out of the fit. (It stays in the starting moment: left out of

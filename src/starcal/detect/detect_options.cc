@@ -53,6 +53,8 @@ bool DetectOptions::IsValid(std::string* error) const {
   if (!(hot_pixel_neighbour_ratio >= 0 && hot_pixel_neighbour_ratio < 1)) return fail("hot_pixel_neighbour_ratio must be in [0, 1)");
   if (!(hot_pixel_min_sigma_px >= 0)) return fail("hot_pixel_min_sigma_px must be >= 0");
   if (!(cosmic_max_width_px >= 0)) return fail("cosmic_max_width_px must be >= 0");
+  if (!(sharp_pixel_sigma == 0 || (sharp_pixel_sigma >= 3 && sharp_pixel_sigma <= 1000)))
+    return fail("sharp_pixel_sigma must be 0 (off) or in [3, 1000]");
   if (!(outlier_sigma == 0 || outlier_sigma >= 3)) return fail("outlier_sigma must be 0 (off) or >= 3");
   if (!(outlier_relative >= 0)) return fail("outlier_relative must be >= 0");
   if (!(min_snr >= 0)) return fail("min_snr must be >= 0");

@@ -72,6 +72,11 @@ struct DetectOptions {
   // Cosmic-ray track: >= 5 pixels above the centroid threshold, axis ratio >= 3, and a
   // second-moment width across the minor axis below this (px).
   double cosmic_max_width_px = 0.3;
+  // Sharp pixels (detect/outliers.h, SharpPixelTest): pixels brighter against their row or
+  // column neighbours than a PSF of sigma hot_pixel_min_sigma_px allows, by this many sigma,
+  // are hot pixels or cosmic-ray tracks: never a star's peak, never a deblending peak, left out
+  // of every star's window (kFlagOutlierMasked); 0 = never.
+  double sharp_pixel_sigma = 5.0;
   // Outliers in a star's fit window (detect/outliers.h): pixels above the fitted model by more
   // than this many sigma and by more than outlier_relative x the model star value there are
   // masked and the star refitted (up to 3 rounds, flagged kFlagOutlierMasked); 0 = never.

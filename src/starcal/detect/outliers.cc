@@ -59,8 +59,70 @@ void CompleteWithModel(const Centroid& fit, const std::vector<char>& keep_out, S
     }
 }
 
+SharpPixelTest SharpPixelTest::ForPsfSigma(double min_sigma_px, double k_sigma, double saturation_adu) {
+  SharpPixelTest t;
+  t.rho = std::exp(-1.0 / (2.0 * (min_sigma_px * min_sigma_px + 1.0 / 12.0)));
+  t.k_sigma = k_sigma;
+  t.saturation_adu = saturation_adu;
+  return t;
+}
+
+bool SharpPixelTest::IsSharp(const image::Image& image, int x, int y, double level_adu, double noise_adu,
+                             double inv_gain) const {
+  const double v = image.at(x, y);
+  if (saturation_adu > 0 && v >= saturation_adu - 0.5) return false;
+  const double e = v - level_adu;
+  const double noise2 = noise_adu * noise_adu;
+  // rho e - m can exceed k sigma only where rho e does (m >= 0 up to noise).
+  if (!(rho * e > k_sigma * noise_adu * 0.7)) return false;
+  const int width = image.width_px(), height = image.height_px();
+  // The difference's variance: rho^2 var(e) + var(m), each pixel noise^2 + excess / gain.
+  auto sharp_along = [&](double a, double b) {
+    const double m = 0.5 * (a + b) - level_adu;
+    const double var = rho * rho * (noise2 + std::max(0.0, e) * inv_gain) +
+                       0.25 * (2.0 * noise2 + std::max(0.0, a - level_adu) * inv_gain +
+                               std::max(0.0, b - level_adu) * inv_gain);
+    return rho * e - m > k_sigma * std::sqrt(var);
+  };
+  if (x > 0 && x < width - 1 && sharp_along(image.at(x - 1, y), image.at(x + 1, y))) return true;
+  if (y > 0 && y < height - 1 && sharp_along(image.at(x, y - 1), image.at(x, y + 1))) return true;
+  return false;
+}
+
+bool SharpPixelTest::EveryNeighbourPsfLike(const image::Image& image, int x, int y, double level_adu,
+                                           double noise_adu, double inv_gain, int skip_x, int skip_y) const {
+  const double e = image.at(x, y) - level_adu;
+  const double noise2 = noise_adu * noise_adu;
+  const int offsets[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  for (const auto& o : offsets) {
+    const int u = x + o[0], v = y + o[1];
+    if (u < 0 || v < 0 || u >= image.width_px() || v >= image.height_px() || (u == skip_x && v == skip_y)) continue;
+    const double n = image.at(u, v) - level_adu;
+    const double var = rho * rho * (noise2 + std::max(0.0, e) * inv_gain) + noise2 + std::max(0.0, n) * inv_gain;
+    if (rho * e - n > k_sigma * std::sqrt(var)) return false;
+  }
+  return true;
+}
+
+int MaskSharpPixels(const image::Image& image, const SharpPixelTest& test, double level_adu, StarWindow* w,
+                    std::vector<PixelXY>* masked) {
+  const double inv_gain = w->gain_e_per_adu > 0 ? 1.0 / w->gain_e_per_adu : 0.0;
+  int count = 0;
+  for (int yi = 0; yi < w->height; ++yi)
+    for (int xi = 0; xi < w->width; ++xi) {
+      const int k = yi * w->width + xi;
+      if (!w->usable[k]) continue;
+      if (!test.IsSharp(image, w->x0 + xi, w->y0 + yi, level_adu, w->noise_adu, inv_gain)) continue;
+      w->usable[k] = 0;
+      ++count;
+      if (masked != nullptr) masked->push_back({w->x0 + xi, w->y0 + yi});
+    }
+  return count;
+}
+
 bool StarBesideHotPixel(const image::Image& image, int hot_x, int hot_y, int radius_px, double level_adu,
-                        double min_excess_adu, double neighbour_ratio, int* star_x, int* star_y) {
+                        double min_excess_adu, double neighbour_ratio, int* star_x, int* star_y,
+                        const SharpPixelTest* sharp, double noise_adu, double inv_gain) {
   const int width = image.width_px(), height = image.height_px();
   double best = min_excess_adu;
   bool found = false;
@@ -79,6 +141,8 @@ bool StarBesideHotPixel(const image::Image& image, int hot_x, int hot_y, int rad
         ++count;
       }
       if (neighbours / count < neighbour_ratio * excess) continue;
+      if (sharp != nullptr && !sharp->EveryNeighbourPsfLike(image, x, y, level_adu, noise_adu, inv_gain, hot_x, hot_y))
+        continue;
       best = excess;
       *star_x = x;
       *star_y = y;

@@ -35,7 +35,7 @@ bool IdentifyOptions::IsValid(std::string* error) const {
     if (error) *error = "threads must be >= 1";
     return false;
   }
-  return detection.IsValid(error);
+  return detection.IsValid(error) && hot_pixels.IsValid(error);
 }
 
 void CheckDetectionOptionsApply(const series::Manifest& m, const IdentifyOptions& opt) {
@@ -76,17 +76,57 @@ std::string ManifestPatternDatabasePath(const series::Manifest& m) {
 
 namespace {
 
-calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::FrameSpec& f,
-                                   const catalog::Catalog& cat, const camera::CameraModel& cam_in,
-                                   const std::function<const std::vector<const identify::PatternDatabase*>&()>& databases,
-                                   const IdentifyOptions& opt) {
-  camera::CameraModel cam = cam_in;
+// A frame's report before identification: what the manifest says of it.
+calibrate::FrameReport ReportOf(const series::FrameSpec& f) {
   calibrate::FrameReport r;
   r.frame_id = f.id;
   r.series = f.series;
   r.time_utc = f.time.iso;
   r.exposure_ms = f.exposure_ms;
   r.temperatures_c = f.temperatures_c;
+  return r;
+}
+
+}  // namespace
+
+DetectedSeries DetectSeriesForIdentification(const series::Manifest& m, const IdentifyOptions& opt,
+                                             const Progress& progress) {
+  DetectFramesOptions o;
+  o.detect = opt.detection;
+  o.num_threads = opt.num_threads;
+  o.hot_pixel_map = opt.hot_pixel_map;
+  o.hot_pixels = opt.hot_pixels;
+  SeriesDetection detected = DetectSeries(m, o, progress);
+  DetectedSeries out;
+  out.manifest = m;
+  out.failed.resize(m.frames.size());
+  for (size_t i = 0; i < m.frames.size(); ++i) {
+    FrameStars& d = detected.frames[i];
+    if (!d.detected && d.report.status == "ok") continue;  // given as detections: identified as given
+    if (d.report.status != "ok") {
+      calibrate::FrameReport r = ReportOf(m.frames[i]);
+      r.status = calibrate::FrameStatusFromName(d.report.status).value_or(calibrate::FrameStatus::kUnreadable);
+      r.reason = d.report.reason;
+      out.failed[i] = std::move(r);
+      continue;
+    }
+    series::FrameSpec& f = out.manifest.frames[i];
+    f.detections = std::make_shared<const std::vector<detect::Detection>>(std::move(d.stars));
+    f.image.reset();
+    f.image_path.clear();
+  }
+  out.masks = std::move(detected.masks);
+  return out;
+}
+
+namespace {
+
+calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::FrameSpec& f,
+                                   const catalog::Catalog& cat, const camera::CameraModel& cam_in,
+                                   const std::function<const std::vector<const identify::PatternDatabase*>&()>& databases,
+                                   const IdentifyOptions& opt) {
+  camera::CameraModel cam = cam_in;
+  calibrate::FrameReport r = ReportOf(f);
   std::vector<detect::Detection> dets;
   try {
     const series::FrameStarsSource source = series::StarsSourceOf(f);
@@ -217,12 +257,28 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
 
 }  // namespace
 
-std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
+std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m_in,
                                                    const catalog::Catalog& cat,
                                                    const IdentifyOptions& opt,
-                                                   const Progress& progress) {
+                                                   const Progress& progress, SeriesMasks* masks) {
   std::string why;
   if (!opt.IsValid(&why)) throw OptionsError("identify: " + why);
+  CheckDetectionOptionsApply(m_in, opt);
+  // Image frames with the series hot-pixel map: all detected first (the first half of the
+  // progress), then identified from their in-memory detections.
+  std::optional<DetectedSeries> detected;
+  const int n_in = static_cast<int>(m_in.frames.size());
+  Progress identify_progress = progress;
+  if (opt.hot_pixel_map && HasImageFrames(m_in)) {
+    Progress detect_progress;
+    if (progress) {
+      detect_progress = [&](int done, int) { progress(done, 2 * n_in); };
+      identify_progress = [&](int done, int) { progress(n_in + done, 2 * n_in); };
+    }
+    detected = DetectSeriesForIdentification(m_in, opt, detect_progress);
+    if (masks != nullptr) *masks = detected->masks;
+  }
+  const series::Manifest& m = detected ? detected->manifest : m_in;
   const camera::CameraModel cam = opt.camera ? *opt.camera : NominalCamera(m);
   if (opt.camera && m.camera.parity != series::Parity::kAuto && m.camera.parity != cam.sensor.parity)
     throw InputError(m.path, fmt::format("camera.parity is {}, the given camera's (calibration's) {}",
@@ -231,7 +287,6 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
   // The pattern databases, built (or loaded) once, when a frame first needs lost-in-space: a
   // frame without pointing hint, or one whose hinted match failed. Their epoch is that of the
   // first frame without hint (else the first frame), whichever frame asks first.
-  CheckDetectionOptionsApply(m, opt);
   // With no nominal focal length a pointing hint cannot be matched (the guided match needs f):
   // such frames are identified lost-in-space, which finds f (docs/identification.md).
   const bool hints_usable = m.camera.focal_length_mm.has_value();
@@ -263,7 +318,9 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
   auto worker = [&]() {
     for (int i = next++; i < n; i = next++) {
       try {
-        if (hints_usable || !m.frames[i].pointing_hint) {
+        if (detected && detected->failed[i]) {
+          out[i] = *detected->failed[i];
+        } else if (hints_usable || !m.frames[i].pointing_hint) {
           out[i] = IdentifyOne(m, m.frames[i], cat, cam, database_getter, opt);
         } else {
           series::FrameSpec lost = m.frames[i];
@@ -276,9 +333,9 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m,
         if (!failure) failure = std::current_exception();
       }
       const int d = ++done;
-      if (progress) {
+      if (identify_progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
-        progress(d, n);
+        identify_progress(d, n);
       }
     }
   };

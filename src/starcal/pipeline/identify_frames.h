@@ -4,6 +4,8 @@
 // weather of the manifest), match them near the pointing hint (guided) and refine the attitude
 // and focal length. Frames that cannot be used are reported with the reason, never dropped.
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,8 @@
 #include "starcal/catalog/catalog.h"
 #include "starcal/detect/detect_options.h"
 #include "starcal/identify/guided_match.h"
+#include "starcal/pipeline/progress.h"
+#include "starcal/pipeline/series_detection.h"
 #include "starcal/series/manifest.h"
 
 namespace starcal::pipeline {
@@ -32,6 +36,10 @@ struct IdentifyOptions {
   // (OptionsError) when a frame gives detections instead of an image, as detection does not run.
   detect::DetectOptions detection;
   std::vector<std::string> detection_options_given;
+  // The series hot-pixel map on image frames (series_detection.h): every image frame is detected
+  // first, the map built from all of them and masked, then the frames are identified.
+  bool hot_pixel_map = true;
+  detect::HotPixelMapOptions hot_pixels;
   bool IsValid(std::string* error) const;
 };
 
@@ -39,18 +47,32 @@ struct IdentifyOptions {
 // manifest gives detections (a CSV or in memory) rather than an image.
 void CheckDetectionOptionsApply(const series::Manifest& manifest, const IdentifyOptions& options);
 
-// Progress callback: (frames done, frames total).
-using Progress = std::function<void(int, int)>;
-
 // The manifest's nominal camera: a pinhole at the sensor centre with the nominal f.
 camera::CameraModel NominalCamera(const series::Manifest& manifest);
 
 // Identifies every frame. Frame-level problems (unreadable file, too few stars) are reported in
-// the FrameReport status/reason; only a broken catalogue or options throw.
+// the FrameReport status/reason; only a broken catalogue or options throw. With image frames and
+// options.hot_pixel_map, the frames are detected first (DetectSeriesForIdentification) and
+// `masks` (may be null) gets the masks applied; progress then counts both passes.
 std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& manifest,
                                                    const catalog::Catalog& catalog,
                                                    const IdentifyOptions& options,
-                                                   const Progress& progress = nullptr);
+                                                   const Progress& progress = nullptr,
+                                                   SeriesMasks* masks = nullptr);
+
+// The frames of a series as identification reads them after the series detection: image
+// frames that gave stars become in-memory detections (FrameSpec::detections); a frame that
+// detection could not use (unreadable, unusable) has its report here, in manifest order.
+struct DetectedSeries {
+  series::Manifest manifest;                                   // the frames to identify
+  std::vector<std::optional<calibrate::FrameReport>> failed;   // per frame: set when not usable
+  SeriesMasks masks;                                           // what was masked
+};
+
+// Detects every image frame of `manifest` with options.detection, camera.bad_pixel_mask and
+// the series hot-pixel map (DetectSeries), on options.num_threads threads.
+DetectedSeries DetectSeriesForIdentification(const series::Manifest& manifest, const IdentifyOptions& options,
+                                             const Progress& progress = nullptr);
 
 // The identified frames as calibrator input (status "ok" only); frame_of_report[i] is the
 // index into the returned vector of report i, or -1.

@@ -254,7 +254,8 @@ void RemoveResumeCache(const ResumeCache& cache) {
 
 std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manifest& m, const catalog::Catalog& cat,
                                                             const IdentifyOptions& options, const ResumeCache& cache,
-                                                            int batch_frames, int* reused, const Progress& progress) {
+                                                            int batch_frames, int* reused, const Progress& progress,
+                                                            SeriesMasks* masks) {
   if (batch_frames < 1) throw OptionsError("identify: resume batch must be >= 1 frame");
   CheckDetectionOptionsApply(m, options);  // also when every frame comes from the cache
   const int n = static_cast<int>(m.frames.size());
@@ -275,17 +276,34 @@ std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manife
   if (reused) *reused = n - static_cast<int>(todo.size());
   int done = n - static_cast<int>(todo.size());
   if (progress) progress(done, n);
+  // The series detection (hot-pixel map) over all frames; the batches identify its detections.
+  std::optional<DetectedSeries> detected;
+  IdentifyOptions batch_options = options;
+  if (options.hot_pixel_map && HasImageFrames(m)) {
+    detected = DetectSeriesForIdentification(m, options);
+    if (masks != nullptr) *masks = detected->masks;
+    batch_options.detection_options_given.clear();  // checked above; the batches hold detections
+  }
   for (size_t start = 0; start < todo.size(); start += batch_frames) {
     series::Manifest batch = m;
     batch.frames.clear();
     const size_t end = std::min(todo.size(), start + batch_frames);
-    for (size_t k = start; k < end; ++k) batch.frames.push_back(m.frames[todo[k]]);
-    const auto reports = IdentifyFrames(batch, cat, options);
+    std::vector<int> identified_in_batch;  // indices into todo of the frames identified
+    for (size_t k = start; k < end; ++k) {
+      if (detected && detected->failed[todo[k]]) {
+        out[todo[k]] = *detected->failed[todo[k]];
+        continue;
+      }
+      batch.frames.push_back(detected ? detected->manifest.frames[todo[k]] : m.frames[todo[k]]);
+      identified_in_batch.push_back(static_cast<int>(k));
+    }
+    const auto reports = batch.frames.empty() ? std::vector<calibrate::FrameReport>()
+                                              : IdentifyFrames(batch, cat, batch_options);
+    for (size_t j = 0; j < identified_in_batch.size(); ++j) out[todo[identified_in_batch[j]]] = reports[j];
     std::vector<const series::FrameSpec*> specs;
     std::vector<std::string> sums;
     std::vector<const calibrate::FrameReport*> stored;
     for (size_t k = start; k < end; ++k) {
-      out[todo[k]] = reports[k - start];
       specs.push_back(&m.frames[todo[k]]);
       sums.push_back(checksums[todo[k]]);
       stored.push_back(&out[todo[k]]);

@@ -195,8 +195,8 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
   RunResult out;
   std::vector<calibrate::FrameReport> identified =
       hooks.resume ? IdentifyFramesResumable(manifest, catalog, options.identify, *hooks.resume, hooks.resume_batch,
-                                             nullptr, hooks.identify_progress)
-                   : IdentifyFrames(manifest, catalog, options.identify, hooks.identify_progress);
+                                             nullptr, hooks.identify_progress, &out.masks)
+                   : IdentifyFrames(manifest, catalog, options.identify, hooks.identify_progress, &out.masks);
   out.parity = ResolveParity(manifest, &identified);
   series::Manifest resolved = manifest;
   resolved.camera.parity = out.parity.parity;
@@ -260,6 +260,8 @@ std::vector<std::string> WriteRunOutputs(const RunResult& r, const std::string& 
   WriteFileAtomic(out_dir + "/frames.csv", calibrate::FramesCsv(r.reports));
   WriteFileAtomic(out_dir + "/stars.csv", calibrate::StarsCsv(r.reports, &r.calibration, r.frame_of_report));
   std::vector<std::string> written = {"calibration.json", "frames.csv", "stars.csv"};
+  SeriesMasks masks = r.masks;
+  if (WriteHotPixelsCsv(out_dir, &masks)) written.push_back("hot_pixels.csv");
   if (r.holdout) {
     WriteFileAtomic(out_dir + "/holdout.csv", HoldoutCsv(*r.holdout));
     WriteFileAtomic(out_dir + "/holdout.json", HoldoutJson(*r.holdout).dump(2) + "\n");

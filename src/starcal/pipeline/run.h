@@ -107,6 +107,7 @@ struct RunResult {
   std::optional<calibrate::ModelSelection> model_selection;
   int distortion_degree = 0;                        // the degree calibrated (chosen or given)
   ParityResolution parity;                          // the readout parity calibrated with (parity.h)
+  SeriesMasks masks;                                // bad pixels masked on image frames (hot-pixel map)
   std::vector<std::string> warnings;                // what was skipped or held, one line each
   // What identification found that the manifest did not give, one line each (e.g. "focal
   // length 25.03 mm identified in 8 frames" when camera.focal_length_mm is absent).
@@ -138,7 +139,8 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
               const RunHooks& hooks = {});
 
 // Writes the files of a run into out_dir (atomically, each): calibration.json (with
-// `provenance`), frames.csv, stars.csv, and with a hold-out holdout.csv, holdout.json,
+// `provenance`), frames.csv, stars.csv, hot_pixels.csv when the series hot-pixel map was
+// searched for (image frames), and with a hold-out holdout.csv, holdout.json,
 // holdout_stars.csv. The analyses wrote analysis/ already. Returns the names written.
 std::vector<std::string> WriteRunOutputs(const RunResult& result, const std::string& out_dir,
                                          const nlohmann::json& provenance, double pixel_pitch_um);
