@@ -109,9 +109,7 @@ TEST(Outliers, TwentyMegapixelFrameWith500HotPixelsAnd200CosmicRays) {
                 with_gain ? "GAIN known" : "no GAIN (estimated)", compared, max_px,
                 compared ? std::sqrt(sum2 / compared) : 0.0, flagged, lost, summary.stars, summary.hot_pixels, seconds);
     EXPECT_GT(compared, 600);
-    // Lost: a star beside a hit 10-30x brighter than its peak, 2-3 px from its centre (2 of
-    // ~670 on this frame; docs/detection.md, Not done).
-    EXPECT_LE(lost, 3);
+    EXPECT_EQ(lost, 0);
     EXPECT_LE(max_px, 0.05);
   }
 }

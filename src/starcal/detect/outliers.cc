@@ -107,16 +107,53 @@ bool SharpPixelTest::EveryNeighbourPsfLike(const image::Image& image, int x, int
 int MaskSharpPixels(const image::Image& image, const SharpPixelTest& test, double level_adu, StarWindow* w,
                     std::vector<PixelXY>* masked) {
   const double inv_gain = w->gain_e_per_adu > 0 ? 1.0 / w->gain_e_per_adu : 0.0;
+  const double noise2 = w->noise_adu * w->noise_adu;
+  std::vector<char> sharp(w->usable.size(), 0);
+  // Round 1: the test as it is. Later rounds (L.A.Cosmic-like): a pixel beside one found sharp
+  // is judged along that axis by its other neighbour alone, so that the second pixel of a track
+  // two pixels wide is found once the first is.
+  auto excess = [&](int x, int y) { return image.at(x, y) - level_adu; };
+  auto is_sharp_at = [&](int x, int y) -> int {  // window coordinates of a sharp pixel: 1, else 0
+    const int xi = x - w->x0, yi = y - w->y0;
+    return xi >= 0 && yi >= 0 && xi < w->width && yi < w->height && sharp[yi * w->width + xi];
+  };
   int count = 0;
-  for (int yi = 0; yi < w->height; ++yi)
-    for (int xi = 0; xi < w->width; ++xi) {
-      const int k = yi * w->width + xi;
-      if (!w->usable[k]) continue;
-      if (!test.IsSharp(image, w->x0 + xi, w->y0 + yi, level_adu, w->noise_adu, inv_gain)) continue;
+  for (int round = 0; round < 4; ++round) {
+    std::vector<int> found;
+    for (int yi = 0; yi < w->height; ++yi)
+      for (int xi = 0; xi < w->width; ++xi) {
+        const int k = yi * w->width + xi;
+        if (!w->usable[k] || sharp[k]) continue;
+        const int x = w->x0 + xi, y = w->y0 + yi;
+        bool is_sharp = false;
+        if (round == 0) {
+          is_sharp = test.IsSharp(image, x, y, level_adu, w->noise_adu, inv_gain);
+        } else {
+          const double v = image.at(x, y);
+          if (test.saturation_adu > 0 && v >= test.saturation_adu - 0.5) continue;
+          const double e = v - level_adu;
+          const int axes[2][2] = {{1, 0}, {0, 1}};
+          for (const auto& a : axes) {
+            const int ux = x - a[0], uy = y - a[1], vx = x + a[0], vy = y + a[1];
+            if (ux < 0 || uy < 0 || vx >= image.width_px() || vy >= image.height_px()) continue;
+            const int s_u = is_sharp_at(ux, uy), s_v = is_sharp_at(vx, vy);
+            if (s_u + s_v != 1) continue;  // only beside exactly one sharp pixel along this axis
+            const double other = s_u ? excess(vx, vy) : excess(ux, uy);
+            const double var = test.rho * test.rho * (noise2 + std::max(0.0, e) * inv_gain) + noise2 +
+                               std::max(0.0, other) * inv_gain;
+            if (test.rho * e - other > test.k_sigma * std::sqrt(var)) is_sharp = true;
+          }
+        }
+        if (is_sharp) found.push_back(k);
+      }
+    if (found.empty()) break;
+    for (const int k : found) {
+      sharp[k] = 1;
       w->usable[k] = 0;
       ++count;
-      if (masked != nullptr) masked->push_back({w->x0 + xi, w->y0 + yi});
+      if (masked != nullptr) masked->push_back({w->x0 + k % w->width, w->y0 + k / w->width});
     }
+  }
   return count;
 }
 
