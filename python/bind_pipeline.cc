@@ -334,10 +334,13 @@ void BindPipeline(py::module_& m) {
         }
         const std::shared_ptr<const catalog::Catalog> cat = CatalogFor(m, catalog);
         std::vector<calibrate::FrameReport> reports;
+        pipeline::IdentifyOutcome outcome;
         {
           py::gil_scoped_release release;
-          reports = pipeline::IdentifyFrames(m, *cat, o);
+          reports = pipeline::IdentifyFrames(m, *cat, o, nullptr, &outcome);
         }
+        for (const std::string& w : outcome.warnings)  // e.g. a damaged pattern cache rebuilt
+          if (PyErr_WarnEx(PyExc_RuntimeWarning, w.c_str(), 1) != 0) throw py::error_already_set();
         if (!many) return IdentificationToPython(reports.front());
         py::list out;
         for (const auto& r : reports) out.append(IdentificationToPython(r));

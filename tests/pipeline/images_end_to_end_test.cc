@@ -235,17 +235,19 @@ TEST(ImagesEndToEnd, IdentifyOnImagesMasksTheSeriesHotPixelMapAsDetectDoes) {
   io.num_threads = 2;
   io.detection = d.detect;
   const auto from_csv = IdentifyFrames(series::ReadManifest(dir + "/det/manifest.json"), cat, io);
-  SeriesMasks masks;
+  IdentifyOutcome outcome;
   int progress_calls = 0, last_done = 0;
   const auto from_images = IdentifyFrames(m, cat, io, [&](int done, int total) {
     ++progress_calls;
     EXPECT_EQ(total, 2 * o.frames);  // detection, then identification
     last_done = done;
-  }, &masks);
+  }, &outcome);
+  const SeriesMasks& masks = outcome.masks;
   IdentifyOptions no_map = io;
   no_map.hot_pixel_map = false;
-  SeriesMasks no_masks;
-  const auto without_map = IdentifyFrames(m, cat, no_map, nullptr, &no_masks);
+  IdentifyOutcome no_map_outcome;
+  const auto without_map = IdentifyFrames(m, cat, no_map, nullptr, &no_map_outcome);
+  const SeriesMasks& no_masks = no_map_outcome.masks;
   EXPECT_EQ(progress_calls, 2 * o.frames);
   EXPECT_EQ(last_done, 2 * o.frames);
   ASSERT_TRUE(masks.hot_pixel_map);

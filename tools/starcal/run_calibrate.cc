@@ -339,8 +339,9 @@ Command AddAttitude(CLI::App& app) {
     io.camera = cam;
     io.guided.fit_focal_length = false;
     ProgressPrinter progress("attitude", a->id.quiet);
-    pipeline::SeriesMasks masks;
-    auto reports = pipeline::IdentifyFrames(m, cat, io, std::ref(progress), &masks);
+    pipeline::IdentifyOutcome outcome;
+    auto reports = pipeline::IdentifyFrames(m, cat, io, std::ref(progress), &outcome);
+    for (const auto& w : outcome.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     RequireIdentifiedFrame(reports, m.path);
     std::vector<int> frame_of_report;
     auto frames = pipeline::CalibrationFrames(reports, &frame_of_report);
@@ -359,7 +360,8 @@ Command AddAttitude(CLI::App& app) {
       if (frame_of_report[i] >= 0) reports[i].solution = result.frames[frame_of_report[i]];
     MakeDirectories(a->out);
     WriteFrameTables(a->out, reports, &result, frame_of_report);
-    if (pipeline::WriteHotPixelsCsv(a->out, &masks)) std::printf("%s\n", pipeline::SeriesMasksLine(masks).c_str());
+    if (pipeline::WriteHotPixelsCsv(a->out, &outcome.masks))
+      std::printf("%s\n", pipeline::SeriesMasksLine(outcome.masks).c_str());
     std::printf("%s; residual RMS %.4f um (%.4f px) per axis over %d stars, %d rejected\n",
                 IdentificationSummary(reports).c_str(), result.fit.residual_rms_um,
                 result.fit.residual_rms_um / cam.sensor.pixel_pitch_um, n, result.fit.rejected);

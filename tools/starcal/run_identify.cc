@@ -56,14 +56,16 @@ Command AddIdentify(CLI::App& app) {
     pipeline::CheckDetectionOptionsApply(m, options);  // before the work
     const catalog::Catalog cat = LoadCatalogFor(m, a->id.quiet);
     ProgressPrinter progress("identify", a->id.quiet);
-    pipeline::SeriesMasks masks;
-    const auto reports = pipeline::IdentifyFrames(m, cat, options, std::ref(progress), &masks);
+    pipeline::IdentifyOutcome outcome;
+    const auto reports = pipeline::IdentifyFrames(m, cat, options, std::ref(progress), &outcome);
+    for (const auto& w : outcome.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     if (!a->id.quiet)
       for (const auto& r : reports) std::printf("%s\n", FrameIdentificationLine(r).c_str());
     RequireIdentifiedFrame(reports, m.path);
     MakeDirectories(a->out);
     WriteFrameTables(a->out, reports, nullptr, {});
-    if (pipeline::WriteHotPixelsCsv(a->out, &masks)) std::printf("%s\n", pipeline::SeriesMasksLine(masks).c_str());
+    if (pipeline::WriteHotPixelsCsv(a->out, &outcome.masks))
+      std::printf("%s\n", pipeline::SeriesMasksLine(outcome.masks).c_str());
     nlohmann::json summary = {{"summary", IdentificationSummary(reports)},
                               {"provenance", Provenance(CommandLine(), IdentifyArgsJson(a->id), &m)}};
     WriteFileAtomic(a->out + "/identify.json", summary.dump(2) + "\n");

@@ -260,7 +260,7 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
 std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m_in,
                                                    const catalog::Catalog& cat,
                                                    const IdentifyOptions& opt,
-                                                   const Progress& progress, SeriesMasks* masks) {
+                                                   const Progress& progress, IdentifyOutcome* outcome) {
   std::string why;
   if (!opt.IsValid(&why)) throw OptionsError("identify: " + why);
   CheckDetectionOptionsApply(m_in, opt);
@@ -276,7 +276,7 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m_in,
       identify_progress = [&](int done, int) { progress(n_in + done, 2 * n_in); };
     }
     detected = DetectSeriesForIdentification(m_in, opt, detect_progress);
-    if (masks != nullptr) *masks = detected->masks;
+    if (outcome != nullptr) outcome->masks = detected->masks;
   }
   const series::Manifest& m = detected ? detected->manifest : m_in;
   const camera::CameraModel cam = opt.camera ? *opt.camera : NominalCamera(m);
@@ -285,31 +285,14 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m_in,
                                          ParityName(m.camera.parity), ParityName(cam.sensor.parity)));
   const int n = static_cast<int>(m.frames.size());
   // The pattern databases, built (or loaded) once, when a frame first needs lost-in-space: a
-  // frame without pointing hint, or one whose hinted match failed. Their epoch is that of the
-  // first frame without hint (else the first frame), whichever frame asks first.
+  // frame without pointing hint, or one whose hinted match failed (SeriesLisDatabases).
   // With no nominal focal length a pointing hint cannot be matched (the guided match needs f):
   // such frames are identified lost-in-space, which finds f (docs/identification.md).
   const bool hints_usable = m.camera.focal_length_mm.has_value();
-  LisDatabases databases;
-  std::vector<const identify::PatternDatabase*> database_view;
-  std::once_flag database_once;
+  const std::shared_ptr<SeriesLisDatabases> lis_databases =
+      opt.lis_databases ? opt.lis_databases : std::make_shared<SeriesLisDatabases>(m, cat, opt.pattern_database_path);
   const std::function<const std::vector<const identify::PatternDatabase*>&()> database_getter =
-      [&]() -> const std::vector<const identify::PatternDatabase*>& {
-    std::call_once(database_once, [&]() {
-      const series::FrameSpec* epoch_frame = &m.frames.front();
-      for (const auto& f : m.frames)
-        if (!f.pointing_hint || !hints_usable) {
-          epoch_frame = &f;
-          break;
-        }
-      const std::string db_path =
-          opt.pattern_database_path.empty() ? ManifestPatternDatabasePath(m) : opt.pattern_database_path;
-      databases = PatternDatabasesFor(m, cat, astrometry::JulianYearTT(epoch_frame->time), db_path);
-      for (const std::string& w : databases.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-      database_view = databases.View();
-    });
-    return database_view;
-  };
+      [&]() -> const std::vector<const identify::PatternDatabase*>& { return lis_databases->Get(); };
   std::vector<calibrate::FrameReport> out(n);
   std::atomic<int> next{0}, done{0};
   std::mutex progress_mutex;
@@ -344,7 +327,35 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m_in,
   worker();
   for (auto& t : threads) t.join();
   if (failure) std::rethrow_exception(failure);
+  if (outcome != nullptr && !opt.lis_databases)  // (none unless a frame needed the databases)
+    outcome->warnings.insert(outcome->warnings.end(), lis_databases->warnings().begin(), lis_databases->warnings().end());
   return out;
+}
+
+SeriesLisDatabases::SeriesLisDatabases(const series::Manifest& manifest, const catalog::Catalog& catalog,
+                                       std::string database_path)
+    : catalog_(catalog), database_path_(std::move(database_path)) {
+  manifest_ = manifest;
+  manifest_.frames.clear();
+  if (!manifest.frames.empty()) {
+    const bool hints_usable = manifest.camera.focal_length_mm.has_value();
+    const series::FrameSpec* epoch_frame = &manifest.frames.front();
+    for (const auto& f : manifest.frames)
+      if (!f.pointing_hint || !hints_usable) {
+        epoch_frame = &f;
+        break;
+      }
+    epoch_jyear_ = astrometry::JulianYearTT(epoch_frame->time);
+  }
+}
+
+const std::vector<const identify::PatternDatabase*>& SeriesLisDatabases::Get() {
+  std::call_once(once_, [&]() {
+    const std::string path = database_path_.empty() ? ManifestPatternDatabasePath(manifest_) : database_path_;
+    databases_ = PatternDatabasesFor(manifest_, catalog_, epoch_jyear_, path);
+    view_ = databases_.View();
+  });
+  return view_;
 }
 
 double MeanIdentifiedFocalLengthMm(const std::vector<calibrate::FrameReport>& reports, double fallback_mm) {

@@ -5,6 +5,7 @@
 // and focal length. Frames that cannot be used are reported with the reason, never dropped.
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,11 +17,15 @@
 #include "starcal/catalog/catalog.h"
 #include "starcal/detect/detect_options.h"
 #include "starcal/identify/guided_match.h"
+#include "starcal/identify/pattern_database.h"
+#include "starcal/pipeline/pattern_databases.h"
 #include "starcal/pipeline/progress.h"
 #include "starcal/pipeline/series_detection.h"
 #include "starcal/series/manifest.h"
 
 namespace starcal::pipeline {
+
+class SeriesLisDatabases;
 
 struct IdentifyOptions {
   identify::GuidedMatchOptions guided;
@@ -40,7 +45,38 @@ struct IdentifyOptions {
   // first, the map built from all of them and masked, then the frames are identified.
   bool hot_pixel_map = true;
   detect::HotPixelMapOptions hot_pixels;
+  // The lost-in-space databases, shared by several IdentifyFrames calls of one series (a
+  // resumed run's batches); null = each call builds or reads its own when a frame needs them.
+  std::shared_ptr<SeriesLisDatabases> lis_databases;
   bool IsValid(std::string* error) const;
+};
+
+// What identification of a series found besides the frames' reports.
+struct IdentifyOutcome {
+  SeriesMasks masks;                  // image frames: what the series detection masked
+  std::vector<std::string> warnings;  // pattern-database cache files rebuilt or not written, one line each
+};
+
+// The lost-in-space pattern databases of a series, built (or read from the cache) once, when a
+// frame first needs them. Their epoch is that of the manifest's first frame identified lost in
+// space (the first without a usable pointing hint, else the first frame).
+class SeriesLisDatabases {
+ public:
+  // `database_path` "" = the manifest's catalog.pattern_database, else built or cached.
+  SeriesLisDatabases(const series::Manifest& manifest, const catalog::Catalog& catalog, std::string database_path);
+  // The databases, in ascending pattern field; thread-safe; the first call builds or reads them.
+  const std::vector<const identify::PatternDatabase*>& Get();
+  // Warnings of building or reading them (empty until Get is first called).
+  const std::vector<std::string>& warnings() const { return databases_.warnings; }
+
+ private:
+  series::Manifest manifest_;  // the camera and catalogue (no frames)
+  const catalog::Catalog& catalog_;
+  std::string database_path_;
+  double epoch_jyear_ = 2000.0;
+  std::once_flag once_;
+  LisDatabases databases_;
+  std::vector<const identify::PatternDatabase*> view_;
 };
 
 // Throws OptionsError when options.detection_options_given is not empty and some frame of the
@@ -52,13 +88,14 @@ camera::CameraModel NominalCamera(const series::Manifest& manifest);
 
 // Identifies every frame. Frame-level problems (unreadable file, too few stars) are reported in
 // the FrameReport status/reason; only a broken catalogue or options throw. With image frames and
-// options.hot_pixel_map, the frames are detected first (DetectSeriesForIdentification) and
-// `masks` (may be null) gets the masks applied; progress then counts both passes.
+// options.hot_pixel_map, the frames are detected first (DetectSeriesForIdentification);
+// progress then counts both passes. `outcome` (may be null) gets the masks applied and the
+// warnings (the library prints nothing).
 std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& manifest,
                                                    const catalog::Catalog& catalog,
                                                    const IdentifyOptions& options,
                                                    const Progress& progress = nullptr,
-                                                   SeriesMasks* masks = nullptr);
+                                                   IdentifyOutcome* outcome = nullptr);
 
 // The frames of a series as identification reads them after the series detection: image
 // frames that gave stars become in-memory detections (FrameSpec::detections); a frame that

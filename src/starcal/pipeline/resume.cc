@@ -255,7 +255,7 @@ void RemoveResumeCache(const ResumeCache& cache) {
 std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manifest& m, const catalog::Catalog& cat,
                                                             const IdentifyOptions& options, const ResumeCache& cache,
                                                             int batch_frames, int* reused, const Progress& progress,
-                                                            SeriesMasks* masks) {
+                                                            IdentifyOutcome* outcome) {
   if (batch_frames < 1) throw OptionsError("identify: resume batch must be >= 1 frame");
   CheckDetectionOptionsApply(m, options);  // also when every frame comes from the cache
   const int n = static_cast<int>(m.frames.size());
@@ -281,9 +281,14 @@ std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manife
   IdentifyOptions batch_options = options;
   if (options.hot_pixel_map && HasImageFrames(m)) {
     detected = DetectSeriesForIdentification(m, options);
-    if (masks != nullptr) *masks = detected->masks;
+    if (outcome != nullptr) outcome->masks = detected->masks;
     batch_options.detection_options_given.clear();  // checked above; the batches hold detections
   }
+  // One set of pattern databases for every batch (read or built when a frame first needs them).
+  const bool own_databases = !batch_options.lis_databases;
+  if (own_databases)
+    batch_options.lis_databases = std::make_shared<SeriesLisDatabases>(m, cat, options.pattern_database_path);
+
   for (size_t start = 0; start < todo.size(); start += batch_frames) {
     series::Manifest batch = m;
     batch.frames.clear();
@@ -312,6 +317,9 @@ std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manife
     done += static_cast<int>(end - start);
     if (progress) progress(done, n);
   }
+  if (outcome != nullptr && own_databases)  // (none unless a frame needed the databases)
+    outcome->warnings.insert(outcome->warnings.end(), batch_options.lis_databases->warnings().begin(),
+                             batch_options.lis_databases->warnings().end());
   return out;
 }
 

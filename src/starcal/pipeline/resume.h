@@ -50,15 +50,16 @@ void RemoveResumeCache(const ResumeCache& cache);
 // `batch_frames` (each batch stored as one file as soon as it is done, so a killed run loses at
 // most one batch). The input files are checksummed once, in parallel. `reused` (may be null) gets the number of frames taken from the cache.
 // With image frames and options.hot_pixel_map, every image frame is detected again first, cached
-// or not (the map is the whole series', so a resumed run equals an uninterrupted one); `masks`
-// (may be null) gets the masks applied.
+// or not (the map is the whole series', so a resumed run equals an uninterrupted one). The
+// pattern databases are built or read once for all batches. `outcome` (may be null) gets the
+// masks applied and the warnings.
 std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manifest& manifest,
                                                             const catalog::Catalog& catalog,
                                                             const IdentifyOptions& options,
                                                             const ResumeCache& cache,
                                                             int batch_frames, int* reused = nullptr,
                                                             const Progress& progress = nullptr,
-                                                            SeriesMasks* masks = nullptr);
+                                                            IdentifyOutcome* outcome = nullptr);
 
 // JSON of an identification result (no calibration solution), NaN written as null, and back.
 nlohmann::json FrameReportToJson(const calibrate::FrameReport& report);

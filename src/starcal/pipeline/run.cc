@@ -193,10 +193,13 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError(why);
   RunResult out;
+  IdentifyOutcome identify_outcome;
   std::vector<calibrate::FrameReport> identified =
       hooks.resume ? IdentifyFramesResumable(manifest, catalog, options.identify, *hooks.resume, hooks.resume_batch,
-                                             nullptr, hooks.identify_progress, &out.masks)
-                   : IdentifyFrames(manifest, catalog, options.identify, hooks.identify_progress, &out.masks);
+                                             nullptr, hooks.identify_progress, &identify_outcome)
+                   : IdentifyFrames(manifest, catalog, options.identify, hooks.identify_progress, &identify_outcome);
+  out.masks = identify_outcome.masks;
+  out.warnings.insert(out.warnings.end(), identify_outcome.warnings.begin(), identify_outcome.warnings.end());
   out.parity = ResolveParity(manifest, &identified);
   series::Manifest resolved = manifest;
   resolved.camera.parity = out.parity.parity;
