@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "run_limited.h"
@@ -333,6 +334,21 @@ TEST_F(Hostile, DetectionOptionsOnDetectionsFramesAreRefused) {
     if (map.err.find("Plotly") != std::string::npos) continue;
     Expect(map, 2, {"--no-hot-pixel-map: frame f1 of ", "m.json gives detections, not an image"});
   }
+}
+
+// A series far larger than any machine's memory (100,000 frames of 300 stars: ~108 GB by the
+// estimate of pipeline/memory_estimate.h) is refused before any work, naming what it needs.
+TEST_F(Hostile, HundredThousandFramesAreRefusedUpFrontWithTheMemoryNeeded) {
+  std::string rows = "x_px,y_px,flux\n";
+  for (int k = 0; k < 300; ++k) rows += fmt::format("{:.3f},{:.3f},{}\n", 10.0 + 3.3 * k, 20.0 + 2.5 * k, 5000 - k);
+  Write("d300.csv", rows);
+  nlohmann::json frames = nlohmann::json::array();
+  for (int i = 0; i < 100000; ++i)
+    frames.push_back({{"id", "f" + std::to_string(i)}, {"time_utc", "2016-07-02T21:00:00Z"}, {"detections", "d300.csv"}});
+  Manifest(nlohmann::json::object(), nlohmann::json::object(), {{"frames", frames}});
+  // (`run` takes the same path, tools/starcal/run_calibrate.cc: RunCalibration.)
+  const LimitedRun r = Starcal({"calibrate", Path("m.json"), "--out", "out"});
+  Expect(r, 1, {"m.json: calibrating 100000 frames (~", "needs about", "GB, more than the"});
 }
 
 TEST_F(Hostile, MapOnAFullStdoutFails) {

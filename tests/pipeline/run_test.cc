@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "starcal/core/error.h"
+#include "starcal/pipeline/memory_estimate.h"
 #include "starcal/pipeline/run.h"
 #include "starcal/pipeline/truth_check.h"
 #include "starcal/series/detections_csv.h"
@@ -71,6 +72,42 @@ TEST(PipelineRun, InMemoryFramesGiveTheFileResultAndMatchTheTruth) {
   EXPECT_EQ(c.reports[0].status, calibrate::FrameStatus::kUnreadable);
   EXPECT_NE(c.reports[0].reason.find("more than one"), std::string::npos) << c.reports[0].reason;
   EXPECT_EQ(c.frames.size(), 11u);
+}
+
+// The memory estimate (pipeline/memory_estimate.h) from the frames' stars, and the refusal
+// before any work when it exceeds the budget.
+TEST(PipelineRun, SeriesLargerThanTheMemoryBudgetIsRefusedBeforeAnyWork) {
+  auto stars = std::make_shared<std::vector<detect::Detection>>(300);
+  series::Manifest m;
+  m.path = "big.json";
+  m.camera.width_px = 1024;
+  m.camera.height_px = 768;
+  m.camera.pixel_pitch_um = 6.9;
+  m.camera.focal_length_mm = 35.0;
+  for (int i = 0; i < 1000; ++i) {
+    series::FrameSpec f;
+    f.id = "f" + std::to_string(i);
+    f.detections = stars;
+    m.frames.push_back(f);
+  }
+  const MemoryEstimate e = EstimateRunMemory(m);
+  EXPECT_EQ(e.frames, 1000);
+  EXPECT_EQ(e.star_observations, 300000);
+  EXPECT_EQ(e.peak_bytes, (40LL << 20) + 3600LL * 300000);  // 1.12 GB
+  EXPECT_NO_THROW(CheckRunMemory(m, 2'000'000'000));
+  EXPECT_NO_THROW(CheckRunMemory(m, -1));
+  try {
+    CheckRunMemory(m, 1'000'000'000);
+    FAIL() << "not refused";
+  } catch (const InputError& err) {
+    EXPECT_NE(std::string(err.what()).find("big.json: calibrating 1000 frames (~300000 stars) needs about 1.1 GB, more "
+                                           "than the 1.0 GB allowed"), std::string::npos) << err.what();
+  }
+  RunOptions options;
+  options.calibration.distortion_degree = 3;
+  options.memory_budget_bytes = 1'000'000'000;
+  const catalog::Catalog empty;  // never reached: refused before identification
+  EXPECT_THROW(pipeline::Run(options, m, empty), InputError);
 }
 
 TEST(PipelineRun, OptionsTheMethodCannotApplyAreRefused) {

@@ -18,6 +18,7 @@
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
 #include "starcal/pipeline/holdout.h"
+#include "starcal/pipeline/memory_estimate.h"
 #include "starcal/pipeline/run.h"
 #include "starcal/pipeline/truth_check.h"
 #include "starcal/report/report.h"
@@ -151,6 +152,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   if (full_run) report::FindPlotlyJs("");  // report.html needs Plotly.js: checked before the work
   const pipeline::RunOptions options = MakeRunOptions(a, full_run);
   const series::Manifest m = ReadManifestForCommand(a.manifest);
+  pipeline::CheckRunMemory(m, options.memory_budget_bytes);  // before the catalogue (Run checks it too)
   pipeline::MakeCalibrator(options.calibration, m, series::StartingFocalLengthMm(m.camera));  // refuses what the manifest rules out
   pipeline::CheckDetectionOptionsApply(m, options.identify);
   const std::optional<sim::Truth> truth = a.truth.empty() ? std::nullopt : std::optional(sim::ReadTruth(a.truth));

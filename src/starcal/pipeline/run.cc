@@ -1,5 +1,7 @@
 #include "starcal/pipeline/run.h"
 
+#include "starcal/pipeline/memory_estimate.h"
+
 #include <cmath>
 
 #include <fmt/format.h>
@@ -192,6 +194,7 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
               const RunHooks& hooks) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError(why);
+  CheckRunMemory(manifest, options.memory_budget_bytes);  // a series too large is refused before any work
   RunResult out;
   IdentifyOutcome identify_outcome;
   std::vector<calibrate::FrameReport> identified =

@@ -76,6 +76,9 @@ struct RunOptions {
   analysis::AnalysisOptions analysis;
   // Folder the analyses write their tables into (<folder>/analysis/...); required with analyses.
   std::string analysis_dir;
+  // Memory the run may need (bytes, pipeline/memory_estimate.h), checked before any work: 0 =
+  // the memory available now; < 0 = not checked.
+  int64_t memory_budget_bytes = 0;
   bool IsValid(std::string* error) const;
 };
 

@@ -1,0 +1,56 @@
+#include "starcal/pipeline/memory_estimate.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <system_error>
+
+#include <fmt/format.h>
+
+#include "starcal/core/error.h"
+#include "starcal/core/memory_info.h"
+
+namespace starcal::pipeline {
+namespace {
+
+constexpr int64_t kBaseBytes = 40LL << 20;         // the process, catalogue, libraries
+constexpr int64_t kBytesPerObservation = 3600;     // per star observation, all stages
+constexpr int64_t kCsvBytesPerRow = 100;
+constexpr int64_t kImageStarsGuess = 300;
+
+}  // namespace
+
+MemoryEstimate EstimateRunMemory(const series::Manifest& m) {
+  MemoryEstimate e;
+  e.frames = static_cast<int>(m.frames.size());
+  for (const series::FrameSpec& f : m.frames) {
+    if (f.detections) {
+      e.star_observations += static_cast<int64_t>(f.detections->size());
+    } else if (!f.detections_path.empty()) {
+      std::error_code ec;
+      const auto bytes = std::filesystem::file_size(f.detections_path, ec);
+      e.star_observations += ec ? kImageStarsGuess : std::max<int64_t>(1, static_cast<int64_t>(bytes) / kCsvBytesPerRow);
+    } else {
+      e.star_observations += kImageStarsGuess;
+    }
+  }
+  e.peak_bytes = kBaseBytes + kBytesPerObservation * e.star_observations;
+  return e;
+}
+
+void CheckRunMemory(const series::Manifest& m, int64_t budget_bytes) {
+  if (budget_bytes < 0) return;
+  const bool available = budget_bytes == 0;
+  if (available) {
+    const std::optional<int64_t> free_bytes = AvailableMemoryBytes();
+    if (!free_bytes) return;
+    budget_bytes = *free_bytes;
+  }
+  const MemoryEstimate e = EstimateRunMemory(m);
+  if (e.peak_bytes <= budget_bytes) return;
+  throw InputError(m.path, fmt::format("calibrating {} frames (~{} stars) needs about {:.1f} GB, more than the {:.1f} GB "
+                                       "{}; calibrate a subset or shards of the frames (docs/performance.md)",
+                                       e.frames, e.star_observations, e.peak_bytes / 1e9, budget_bytes / 1e9,
+                                       available ? "available" : "allowed"));
+}
+
+}  // namespace starcal::pipeline

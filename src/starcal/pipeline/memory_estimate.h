@@ -1,0 +1,30 @@
+#pragma once
+// What calibrating a series will need in memory, estimated before any work, so that a series too
+// large for the machine is refused up front with the memory it would need (issue 18) instead of
+// being killed hours later. Model (docs/performance.md): peak = 40 MiB + 3600 bytes per star
+// observation, fitted to the peak RSS of `starcal calibrate` (model selection included) on
+// simulated OG-VT series of 300 stars per frame: 108 MB at 72 frames, 375 MB at 288, 754 MB
+// at 720 (the model gives 120, 353, 820 MB).
+#include <cstdint>
+#include <string>
+
+#include "starcal/series/manifest.h"
+
+namespace starcal::pipeline {
+
+struct MemoryEstimate {
+  int frames = 0;
+  int64_t star_observations = 0;  // stars over all frames (estimated where not yet read)
+  int64_t peak_bytes = 0;         // the calibration's estimated peak memory
+};
+
+// Stars per frame: the detections' count when in memory, the CSV's size / 100 bytes per row
+// (starcal's rows are ~100-110 bytes), 300 for an image (not yet detected).
+MemoryEstimate EstimateRunMemory(const series::Manifest& manifest);
+
+// Throws InputError(manifest) when the estimate exceeds budget_bytes (0 = the memory available
+// now, AvailableMemoryBytes(); no check when that is unknown or budget_bytes < 0), naming the
+// memory needed and the budget.
+void CheckRunMemory(const series::Manifest& manifest, int64_t budget_bytes = 0);
+
+}  // namespace starcal::pipeline
