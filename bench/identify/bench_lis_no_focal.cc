@@ -2,9 +2,11 @@
 // horizontal field, identified with the focal range of a 2..60 deg field over the scale-band
 // databases (identify/pattern_bands.h). Prints, per camera: identified fraction, wrong answers
 // (boresight against the simulation truth), median / p99 / max time per frame, lookups and
-// hypotheses; and the band databases' build time, size and the process's peak memory.
+// hypotheses; and the band databases' build time, size and the process's peak memory. Frames:
+// 10 % false stars, and on 20 % of them 30 bright extended blobs (lis_sky_helper.h).
 // A timed program (not Google Benchmark: one pass over many frames is the measurement).
 //   bench_lis_no_focal [frames per camera = 1000] [seed = 16] [scale_step_ratio_error] [camera 0|1|2]
+//                      [series = 0|1: frames after the first identified searched near its f first]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -110,10 +112,14 @@ int Main(int argc, char** argv) {
     FrameNoise noise;
     noise.max_magnitude = bc.faintest_imaged;
     noise.false_fraction = 0.10;
+    noise.bright_blob_frame_fraction = 0.20;  // 30 bright extended blobs on 20 % of the frames
     LisOptions lis_options;
     if (argc > 3) lis_options.scale_step_ratio_error = std::atof(argv[3]);
+    const bool series = argc > 5 && std::atoi(argv[5]) != 0;
     const CampaignStats s =
-        RunCampaign(sky, bc.camera, search, view, lis_options, noise, 0.0, frames, seed, epoch);
+        RunCampaign(sky, bc.camera, search, view, lis_options, noise, 0.0, frames, seed, epoch, series);
+    if (series) std::printf("  series: %d of %d identified frames within +-2 %% of the first one's f\n",
+                            s.within_focal_prior, s.identified);
     std::vector<double> t = s.times_ms;
     std::sort(t.begin(), t.end());
     std::printf("  %d frames: %d identified (%.2f %%), %d wrong, %d / %d wrong matches; "

@@ -119,6 +119,29 @@ TEST(LisBands, FocalRangeSearchFindsTheFocalLengthOverTheBands) {
   EXPECT_GE(s.identified, 59);
   EXPECT_EQ(s.wrong, 0);
   EXPECT_LT(s.max_focal_error_fraction, 0.004);
+
+  // The same frames as a series (IdentifyLostInSpaceNearFocal after the first identified one):
+  // the same identifications, nearly all within +-2 % of the first f, with far fewer lookups.
+  const CampaignStats series =
+      RunCampaign(Sky(), truth, search, view, LisOptions(), noise, 0.0, 60, 31, 2025.0, true);
+  std::printf("as a series: %d/%d identified (%d within the prior), %d wrong, %ld lookups against %ld\n",
+              series.identified, series.frames, series.within_focal_prior, series.wrong, series.lookups, s.lookups);
+  EXPECT_EQ(series.identified, s.identified);
+  EXPECT_EQ(series.wrong, 0);
+  EXPECT_GE(series.within_focal_prior, series.identified - 2);
+  EXPECT_LT(series.lookups, s.lookups / 3);
+  EXPECT_LT(series.max_focal_error_fraction, 0.004);
+  // A prior 40 % off: nothing within its range, so the whole range is searched and found.
+  std::mt19937 rng(5);
+  const SimulatedFrame frame = SimulateFrame(Sky(), truth, RandomAttitude(&rng), noise, 2025.0, &rng);
+  const LisResult wrong_prior = IdentifyLostInSpaceNearFocal(frame.detections, search, view, LisOptions(), 35.0);
+  EXPECT_TRUE(wrong_prior.identified()) << wrong_prior.reason;
+  EXPECT_FALSE(wrong_prior.within_focal_prior);
+  EXPECT_NEAR(wrong_prior.focal_length_mm, 25.0, 0.1);
+  const LisResult right_prior = IdentifyLostInSpaceNearFocal(frame.detections, search, view, LisOptions(), 25.1);
+  EXPECT_TRUE(right_prior.within_focal_prior);
+  EXPECT_NEAR(right_prior.focal_length_mm, 25.0, 0.1);
+  EXPECT_THROW(IdentifyLostInSpaceNearFocal(frame.detections, search, view, LisOptions(), -1.0), OptionsError);
 }
 
 // The budget is counted: a frame that cannot be identified stops at exactly max_lookups,

@@ -32,8 +32,9 @@ CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const 
                           const LisCamera& search_camera,
                           const std::vector<const PatternDatabase*>& databases,
                           const LisOptions& options, FrameNoise noise, double max_focal_error,
-                          int frames, uint32_t seed, double epoch_jyear) {
+                          int frames, uint32_t seed, double epoch_jyear, bool series_focal_prior) {
   std::mt19937 rng(seed);
+  double focal_prior_mm = 0.0;  // the first identified frame's f (series_focal_prior)
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   CampaignStats stats;
   for (int f = 0; f < frames; ++f) {
@@ -41,7 +42,9 @@ CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const 
     const Eigen::Quaterniond truth = RandomAttitude(&rng);
     const SimulatedFrame frame = SimulateFrame(stars, camera, truth, noise, epoch_jyear, &rng);
     const std::clock_t cpu_start = std::clock();
-    const LisResult r = IdentifyLostInSpace(frame.detections, search_camera, databases, options);
+    const LisResult r = focal_prior_mm > 0
+                            ? IdentifyLostInSpaceNearFocal(frame.detections, search_camera, databases, options, focal_prior_mm)
+                            : IdentifyLostInSpace(frame.detections, search_camera, databases, options);
     stats.cpu_ms.push_back(1000.0 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC);
     ++stats.frames;
     stats.times_ms.push_back(r.time_ms);
@@ -51,6 +54,8 @@ CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const 
       continue;
     }
     ++stats.identified;
+    if (series_focal_prior && focal_prior_mm == 0.0) focal_prior_mm = r.focal_length_mm;
+    stats.within_focal_prior += r.within_focal_prior;
     stats.lookups += r.lookups;
     stats.hypotheses += r.hypotheses_tried;
     const double error_arcsec = AttitudeErrorRad(r.cam_from_icrs, truth) * kRadToArcsec;

@@ -20,6 +20,7 @@ struct CampaignStats {
   std::vector<double> times_ms;  // per frame (wall)
   std::vector<double> cpu_ms;    // per frame (process CPU time: load-independent)
   long lookups = 0, hypotheses = 0;  // summed over the identified frames
+  int within_focal_prior = 0;        // series prior: frames identified within the prior's range
   std::vector<std::string> failures;  // reasons of the first unidentified frames
   double Rate() const { return frames ? static_cast<double>(identified) / frames : 0.0; }
   double PercentileMs(double q) const;
@@ -33,12 +34,14 @@ CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const 
                           double max_focal_error, int frames, uint32_t seed);
 
 // The same with frames simulated through `camera` (its nominal f, off by up to
-// +-max_focal_error) and identified with `search_camera` (e.g. a focal range and no nominal)
+// +-max_focal_error) and identified with `search_camera` (e.g. a focal range and no nominal);
+// with series_focal_prior, as the pipeline identifies a series (IdentifyLostInSpaceNearFocal):
+// the frames after the first identified one are searched near its focal length first
 // over `databases` (scale bands); star positions at epoch_jyear.
 CampaignStats RunCampaign(const std::vector<catalog::CatalogStar>& stars, const LisCamera& camera,
                           const LisCamera& search_camera,
                           const std::vector<const PatternDatabase*>& databases,
                           const LisOptions& options, FrameNoise noise, double max_focal_error,
-                          int frames, uint32_t seed, double epoch_jyear);
+                          int frames, uint32_t seed, double epoch_jyear, bool series_focal_prior = false);
 
 }  // namespace starcal::identify::testing

@@ -129,6 +129,28 @@ SimulatedFrame SimulateFrame(const std::vector<catalog::CatalogStar>& stars,
     frame.true_catalog_index.push_back(-1);
     frame.true_catalog_id.push_back(0);
   }
+  if (noise.bright_blob_frame_fraction > 0) {
+    const bool blobs = uniform(*rng) < noise.bright_blob_frame_fraction;
+    std::normal_distribution<double> unit(0.0, 1.0);
+    double brightest = 0.0;
+    for (detect::Detection& d : frame.detections) {  // star-like: the frame's stellar locus
+      d.fwhm_px = 2.2 * (1.0 + 0.05 * unit(*rng));
+      d.snr = 3000.0 * std::sqrt(d.flux / 1e6);
+      brightest = std::max(brightest, d.flux);
+    }
+    for (int k = 0; blobs && k < noise.bright_blobs; ++k) {
+      detect::Detection d;
+      d.x_px = uniform(*rng) * (camera.width_px - 1);
+      d.y_px = uniform(*rng) * (camera.height_px - 1);
+      d.flux = brightest * (2.0 + 18.0 * uniform(*rng));
+      d.fwhm_px = 6.0 + 14.0 * uniform(*rng);
+      d.snr = 3000.0 * std::sqrt(d.flux / 1e6);
+      d.flags = k % 2 ? detect::kFlagNotStar : detect::kFlagNone;
+      frame.detections.push_back(d);
+      frame.true_catalog_index.push_back(-1);
+      frame.true_catalog_id.push_back(0);
+    }
+  }
   // Shuffle so that order carries no information.
   std::vector<size_t> perm(frame.detections.size());
   for (size_t i = 0; i < perm.size(); ++i) perm[i] = i;

@@ -35,6 +35,11 @@ struct FrameNoise {
   double false_fraction = 0.10;        // false stars added, as a fraction of the real ones
   double max_magnitude = 6.6;          // faintest star imaged
   double radial_distortion_px = 0.0;   // radial displacement at the sensor corner (px, k1 r^3)
+  // Frames (this fraction, drawn per frame) with bright_blobs extended blobs (FWHM 6-20 px),
+  // each 2-20 x brighter than the brightest star, every other one flagged kFlagNotStar (lit
+  // foliage, the Moon's glare); every detection then carries FWHM (stars 2.2 px) and SNR.
+  double bright_blob_frame_fraction = 0.0;
+  int bright_blobs = 30;
 };
 
 // Simulated frame with truth.

@@ -403,4 +403,30 @@ LisResult IdentifyLostInSpace(const std::vector<detect::Detection>& detections,
                     ScientificText(best_rejected_probability) + ")");
 }
 
+LisResult IdentifyLostInSpaceNearFocal(const std::vector<detect::Detection>& detections, const LisCamera& camera,
+                                       const std::vector<const PatternDatabase*>& databases,
+                                       const LisOptions& options, double focal_prior_mm, double prior_tolerance) {
+  if (!(focal_prior_mm > 0) || !(prior_tolerance > 0 && prior_tolerance < 0.5))
+    throw OptionsError("lost-in-space: focal prior must be > 0 mm with a tolerance in (0, 0.5)");
+  LisCamera narrow = camera;
+  narrow.focal_length_mm = 0.0;
+  narrow.focal_min_mm = std::max(camera.MinFocalMm(), focal_prior_mm * (1.0 - prior_tolerance));
+  narrow.focal_max_mm = std::min(camera.MaxFocalMm(), focal_prior_mm * (1.0 + prior_tolerance));
+  LisResult first;
+  if (narrow.focal_min_mm < narrow.focal_max_mm) {
+    first = IdentifyLostInSpace(detections, narrow, databases, options);
+    if (first.identified()) {
+      first.within_focal_prior = true;
+      return first;
+    }
+  }
+  LisResult whole = IdentifyLostInSpace(detections, camera, databases, options);
+  whole.patterns_tried += first.patterns_tried;
+  whole.lookups += first.lookups;
+  whole.trial_scales += first.trial_scales;
+  whole.hypotheses_tried += first.hypotheses_tried;
+  whole.time_ms += first.time_ms;
+  return whole;
+}
+
 }  // namespace starcal::identify

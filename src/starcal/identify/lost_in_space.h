@@ -99,6 +99,9 @@ struct LisResult {
   int trial_scales = 0;                  // focal lengths image patterns are computed at
   int hypotheses_tried = 0;              // catalogue patterns verified
   double time_ms = 0.0;                  // wall time spent (ms), for reports only
+  // IdentifyLostInSpaceNearFocal: identified within the prior's range (false: over the whole
+  // range, or not identified).
+  bool within_focal_prior = false;
   bool identified() const { return status == LisStatus::kIdentified; }
 };
 
@@ -117,5 +120,14 @@ LisResult IdentifyLostInSpace(const std::vector<detect::Detection>& detections,
                               const LisCamera& camera,
                               const std::vector<const PatternDatabase*>& databases,
                               const LisOptions& options = LisOptions());
+
+// A frame of a series whose focal length earlier frames found (focal_prior_mm): searched first
+// with the focal range narrowed to focal_prior_mm * (1 +- prior_tolerance) (within the camera's
+// range), which needs a few trial scales instead of tens, and over the camera's whole range only
+// when that finds nothing. Counters and time add up over both searches.
+LisResult IdentifyLostInSpaceNearFocal(const std::vector<detect::Detection>& detections, const LisCamera& camera,
+                                       const std::vector<const PatternDatabase*>& databases,
+                                       const LisOptions& options, double focal_prior_mm,
+                                       double prior_tolerance = 0.02);
 
 }  // namespace starcal::identify

@@ -121,7 +121,7 @@ DetectedSeries DetectSeriesForIdentification(const series::Manifest& m, const Id
 
 namespace {
 
-calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::FrameSpec& f,
+calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::FrameSpec& f, double focal_prior_mm,
                                    const catalog::Catalog& cat, const camera::CameraModel& cam_in,
                                    const std::function<const std::vector<const identify::PatternDatabase*>&()>& databases,
                                    const IdentifyOptions& opt) {
@@ -219,7 +219,11 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     const auto waiting = std::chrono::steady_clock::now();
     const std::vector<const identify::PatternDatabase*>& lis_databases = databases();
     database_wait_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - waiting).count();
-    const identify::LisResult lis = identify::IdentifyLostInSpace(dets, lc, lis_databases);
+    // A series' later frames: searched near the f its first frame found (a few trial scales).
+    const identify::LisResult lis =
+        focal_prior_mm > 0 ? identify::IdentifyLostInSpaceNearFocal(dets, lc, lis_databases, identify::LisOptions(),
+                                                                    focal_prior_mm)
+                           : identify::IdentifyLostInSpace(dets, lc, lis_databases);
     stop_clock();
     if (!lis.identified()) {
       r.status = calibrate::FrameStatus::kUnidentified;
@@ -298,28 +302,51 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m_in,
   std::mutex progress_mutex;
   std::exception_ptr failure;
   std::mutex failure_mutex;
+  // Without a nominal focal length, the frames are identified in manifest order, one at a time,
+  // until one is identified lost in space; the others are then searched near its f first
+  // (IdentifyLostInSpaceNearFocal; over the whole range when that fails), in parallel. Both the
+  // order and the prior depend on the manifest alone, so results do not depend on the threads.
+  double focal_prior_mm = opt.lis_focal_prior_mm;
+  const bool find_prior = focal_prior_mm == 0.0 && !m.camera.focal_length_mm && !opt.camera;
+  auto identify_frame = [&](int i, double prior_mm) {
+    if (detected && detected->failed[i]) {
+      out[i] = *detected->failed[i];
+    } else if (hints_usable || !m.frames[i].pointing_hint) {
+      out[i] = IdentifyOne(m, m.frames[i], prior_mm, cat, cam, database_getter, opt);
+    } else {
+      series::FrameSpec lost = m.frames[i];
+      lost.pointing_hint.reset();
+      out[i] = IdentifyOne(m, lost, prior_mm, cat, cam, database_getter, opt);
+      out[i].hint_note = "no focal length given: the hint is not used, lost-in-space finds f";
+    }
+  };
+  auto report_progress = [&]() {
+    const int d = ++done;
+    if (identify_progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      identify_progress(d, n);
+    }
+  };
+  if (find_prior) {
+    focal_prior_mm = -1.0;  // none until a frame is identified
+    for (int i = 0; i < n && focal_prior_mm < 0; ++i) {
+      identify_frame(i, 0.0);
+      next = i + 1;
+      report_progress();
+      if (out[i].status == calibrate::FrameStatus::kOk && out[i].identified_by == "lost_in_space")
+        focal_prior_mm = out[i].identification.focal_length_mm;
+    }
+  }
+  const double prior_mm = std::max(0.0, focal_prior_mm);
   auto worker = [&]() {
     for (int i = next++; i < n; i = next++) {
       try {
-        if (detected && detected->failed[i]) {
-          out[i] = *detected->failed[i];
-        } else if (hints_usable || !m.frames[i].pointing_hint) {
-          out[i] = IdentifyOne(m, m.frames[i], cat, cam, database_getter, opt);
-        } else {
-          series::FrameSpec lost = m.frames[i];
-          lost.pointing_hint.reset();
-          out[i] = IdentifyOne(m, lost, cat, cam, database_getter, opt);
-          out[i].hint_note = "no focal length given: the hint is not used, lost-in-space finds f";
-        }
+        identify_frame(i, prior_mm);
       } catch (...) {
         std::lock_guard<std::mutex> lock(failure_mutex);
         if (!failure) failure = std::current_exception();
       }
-      const int d = ++done;
-      if (identify_progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        identify_progress(d, n);
-      }
+      report_progress();
     }
   };
   std::vector<std::thread> threads;

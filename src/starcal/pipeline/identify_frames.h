@@ -48,6 +48,10 @@ struct IdentifyOptions {
   // The lost-in-space databases, shared by several IdentifyFrames calls of one series (a
   // resumed run's batches); null = each call builds or reads its own when a frame needs them.
   std::shared_ptr<SeriesLisDatabases> lis_databases;
+  // Without a nominal focal length: the f (mm) near which lost-in-space searches first (then
+  // the whole range); 0 = the f of the series' first frame identified lost in space (frames in
+  // manifest order, one at a time until then); < 0 = none, every frame over the whole range.
+  double lis_focal_prior_mm = 0.0;
   bool IsValid(std::string* error) const;
 };
 

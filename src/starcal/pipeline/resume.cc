@@ -302,6 +302,16 @@ std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manife
       batch.frames.push_back(detected ? detected->manifest.frames[todo[k]] : m.frames[todo[k]]);
       identified_in_batch.push_back(static_cast<int>(k));
     }
+    // The series' focal prior (IdentifyOptions::lis_focal_prior_mm): the f of the first frame
+    // before this batch, in manifest order, identified lost in space; else the batch finds it.
+    if (options.lis_focal_prior_mm == 0.0) {
+      batch_options.lis_focal_prior_mm = 0.0;
+      for (int i = 0; i < todo[start]; ++i)
+        if (out[i].status == calibrate::FrameStatus::kOk && out[i].identified_by == "lost_in_space") {
+          batch_options.lis_focal_prior_mm = out[i].identification.focal_length_mm;
+          break;
+        }
+    }
     const auto reports = batch.frames.empty() ? std::vector<calibrate::FrameReport>()
                                               : IdentifyFrames(batch, cat, batch_options);
     for (size_t j = 0; j < identified_in_batch.size(); ++j) out[todo[identified_in_batch[j]]] = reports[j];
