@@ -147,8 +147,9 @@ TEST(Tetra3RealFrames, GroundModelsRecoverTheFileNamePointingsAndCutHeldOutResid
 }
 
 // Issue 15: the default degree-5 fit of every 7-frame fold reaches the 8-frame basin (the
-// continuation in degree; without it 5 of the 8 folds ended near (510, 418) px instead of
-// (521, 392) px), and the model chosen by the data holds out better than 0.09 px per axis.
+// continuation in degree, each degree's first rejection decided at the converged degree below;
+// before, 5 of the 8 folds ended near (510, 418) px instead of (520, 389) px), and the model
+// chosen by the data holds out better than 0.09 px per axis.
 TEST(Tetra3RealFrames, ChosenModelHoldsOutAndItsFoldsReachTheEightFrameBasin) {
   if (!std::filesystem::exists(kFrameDir + "/2019-07-29T204726_Alt40_Azi45_Try1.tiff"))
     GTEST_SKIP() << "shared tetra3 frames not found in " << kFrameDir;
@@ -171,10 +172,12 @@ TEST(Tetra3RealFrames, ChosenModelHoldsOutAndItsFoldsReachTheEightFrameBasin) {
     const Eigen::Vector2d pp = fold.camera.principal_point_px();
     std::printf("  without %-14s x0 %.2f y0 %.2f px, f %.4f mm, RMS %.4f px\n", frames[k].frame_id.c_str(), pp.x(),
                 pp.y(), fold.camera.focal_length_mm, fold.fit.residual_rms_um / 6.9);
-    // Forced to degree 5 with the plain options, 5 of the 8 folds end in a worse basin (principal
-    // point near (510, 418) px, fit RMS 0.115 px instead of 0.102 px; continuation through every
-    // degree does not help either): recorded, not asserted. What a user gets by default, the
-    // chosen model, is asserted below.
+    // Before the continuation decided each degree's first rejection at the converged degree
+    // below, 5 of the 8 folds ended in a worse basin (principal point near (510, 418) px, fit RMS
+    // 0.115 px instead of 0.100 px): the degree-5 Huber fit with every star pulled there and the
+    // rejection decided from it locked that inlier set in.
+    EXPECT_LT((pp - pp8).norm(), 3.0) << frames[k].frame_id;
+    EXPECT_LT(fold.fit.residual_rms_um / 6.9, 0.105) << frames[k].frame_id;
   }
   // One frame alone: the principal point held, the degree capped; the mapping over the whole
   // sensor within 1 px of the 8-frame calibration after the best rotation.

@@ -68,10 +68,11 @@ CalibrationResult CalibrateJoint(const std::vector<CalibrationFrame>& frames,
   };
   lap("setup");
   // Continuation through the odd degrees >= 3 below the target (where the radial part of a
-  // lens' distortion lives): each started from the converged one below.
+  // lens' distortion lives): each started from the converged one below, with the first outlier
+  // rejection of each degree decided at the converged degree below (FitFromLower).
   if (options.degree_continuation)
-    for (int degree = 3; degree < options.distortion_degree; degree += 2) solver.Fit(degree, 0);
-  solver.Fit(options.distortion_degree, options.outlier_rounds);
+    for (int degree = 3; degree < options.distortion_degree; degree += 2) solver.FitFromLower(degree, 0);
+  solver.FitFromLower(options.distortion_degree, options.outlier_rounds);
   lap("fit");
   if (options.refraction.estimate) {
     solver.FitRefraction(options.outlier_rounds);

@@ -92,7 +92,38 @@ class JointSolver {
     }
   }
 
+  // One step of a continuation in degree: every star is eligible again, those beyond the outlier
+  // threshold at the converged solution of the current (lower) degree start rejected, then the
+  // fit at `degree` with outlier rounds (which may bring them back). Deciding the first rejection
+  // at the converged lower degree rather than after the first robust fit of the new degree with
+  // every star in it matters: on the real tetra3 frames that fit (Huber, ~7 % outliers) is pulled
+  // to a principal point 25 px off, and a rejection decided there locks in an inlier set whose
+  // minimum stays there (docs/calibration.md, "Continuation in degree").
+  void FitFromLower(int degree, int outlier_rounds) {
+    for (auto& p : stars_) p.used = true;
+    if (solved_) RejectOutliers();
+    Fit(degree, outlier_rounds);
+  }
+
   int degree() const { return degree_; }
+
+  // Sets the attitude of frame i (a start for the next fit).
+  void SetAttitude(size_t i, const Eigen::Quaterniond& q) { quats_[i] = {q.w(), q.x(), q.y(), q.z()}; }
+
+  // The robust cost (the loss of the options on whitened residuals, halved as Ceres does) of the
+  // used stars of the used frames at the current solution.
+  double Cost() const {
+    double c = 0;
+    for (size_t k = 0; k < stars_.size(); ++k) {
+      if (!stars_[k].used || !frame_used_[stars_[k].frame]) continue;
+      const double s = ResidualMm(k).squaredNorm() / (stars_[k].sigma_mm * stars_[k].sigma_mm);
+      double rho[3] = {s, 1, 0};
+      if (options_.loss == "huber") ceres::HuberLoss(options_.loss_scale).Evaluate(s, rho);
+      else if (options_.loss == "cauchy") ceres::CauchyLoss(options_.loss_scale).Evaluate(s, rho);
+      c += 0.5 * rho[0];
+    }
+    return c;
+  }
 
   // Switches the refraction estimate on from the options' start or a search of the sphere around
   // the current (refraction-free) solution; then refits with outlier rounds. Throws SolveError
@@ -334,6 +365,7 @@ class JointSolver {
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     iterations_ += static_cast<int>(summary.iterations.size());
+    solved_ = true;
     if (std::getenv("STARCAL_TRACE_SOLVER")) std::fprintf(stderr, "joint degree %d: %s\n", degree_, summary.BriefReport().c_str());
     if (!summary.IsSolutionUsable()) throw SolveError("joint fit failed: " + summary.message);
     UpdateRefracted();
@@ -389,6 +421,7 @@ class JointSolver {
   std::vector<Eigen::Vector3d> directions_;  // per star: unrefracted direction (ICRS axes)
   std::vector<Eigen::Vector3d> refracted_;   // per star: direction at the current refraction
   bool refraction_active_ = false;
+  bool solved_ = false;  // a solve has run: the current solution is a converged fit
   std::array<double, 3> zenith_ = {0, 0, 1};      // unit vector, ICRS axes
   std::array<double, 2> refraction_ab_ = {0, 0};  // A, B (rad)
 
