@@ -118,6 +118,7 @@ pipeline::RunOptions MakeRunOptions(const CalibrateArgs& a, bool full_run) {
   pipeline::CalibrationOptions& c = o.calibration;
   c.method = a.method == "stepwise" ? pipeline::CalibrationMethod::kStepwise : pipeline::CalibrationMethod::kJoint;
   c.select_degree = a.degree < 0 && c.method == pipeline::CalibrationMethod::kJoint;
+  c.selection_threads = a.id.threads;
   c.select_ground_models = c.select_degree && !a.app->count("--refraction") && !a.app->count("--sigma-floor-px") &&
                            !a.app->count("--pixel-phase");
   c.distortion_degree = a.degree >= 0 ? a.degree : kStepwiseDefaultDegree;

@@ -1,15 +1,20 @@
 #include "starcal/calibrate/model_selection.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <future>
 #include <limits>
+#include <memory>
 
 #include <fmt/format.h>
 
 #include "starcal/calibrate/fixed_camera_attitudes.h"
 #include "starcal/calibrate/ground_models.h"
 #include "starcal/calibrate/internal/joint_solver.h"
+#include "starcal/calibrate/internal/task_pool.h"
 #include "starcal/camera/gauge.h"
 #include "starcal/core/error.h"
 
@@ -88,42 +93,73 @@ Folds MakeFolds(const std::vector<CalibrationFrame>& frames, int k) {
   return f;
 }
 
-// Cross-validated score of one candidate, each fold calibrated by CalibrateJoint.
+// The pooled score of a candidate from its folds' held-out sums (in fold order: the first
+// failing fold's message is the reason, whatever the thread count).
+void ScoreFromFolds(internal::TaskPool& pool, std::vector<std::future<HeldOutSum>>& folds, CandidateScore* c) {
+  HeldOutSum total;
+  bool failed = false;
+  std::exception_ptr other;  // not a failed fit: rethrown once every fold has finished
+  for (auto& f : folds) {
+    try {
+      const HeldOutSum s = pool.Get(f);
+      total.ss_px2 += s.ss_px2;
+      total.stars += s.stars;
+    } catch (const SolveError& e) {
+      if (!failed) c->reason = e.what();
+      failed = true;
+    } catch (...) {
+      if (!other) other = std::current_exception();
+    }
+  }
+  if (other) std::rethrow_exception(other);
+  c->ok = !failed && total.stars > 0;
+  if (!failed && !c->ok) c->reason = "no held-out star kept";
+  c->heldout_stars = failed ? 0 : total.stars;
+  c->score = c->ok ? std::sqrt(total.ss_px2 / (2.0 * total.stars)) : NAN;
+}
+
+// Cross-validated score of one candidate, each fold calibrated by CalibrateJoint (the folds on
+// the pool's threads).
 CandidateScore CrossValidate(const Folds& folds, const ModelCandidate& m, const camera::SensorGeometry& sensor,
-                             double f0, const JointOptions& base, const ModelSelectionOptions& o) {
+                             double f0, const JointOptions& base, const ModelSelectionOptions& o,
+                             internal::TaskPool& pool) {
   const auto t0 = Clock::now();
   CandidateScore c;
   c.model = m;
-  HeldOutSum total;
-  try {
-    for (size_t k = 0; k < folds.training.size(); ++k) {
+  std::vector<std::future<HeldOutSum>> sums;
+  for (size_t k = 0; k < folds.training.size(); ++k)
+    sums.push_back(pool.Submit<HeldOutSum>([&, k] {
       const CalibrationResult cal = CalibrateJoint(folds.training[k], sensor, f0, WithModel(base, m));
-      const HeldOutSum s = ScoreHeldOut(cal, folds.heldout[k], o);
-      total.ss_px2 += s.ss_px2;
-      total.stars += s.stars;
-    }
-    c.ok = total.stars > 0;
-    if (!c.ok) c.reason = "no held-out star kept";
-  } catch (const SolveError& e) {
-    c.reason = e.what();
-  }
-  c.heldout_stars = total.stars;
-  c.score = c.ok ? std::sqrt(total.ss_px2 / (2.0 * total.stars)) : NAN;
+      return ScoreHeldOut(cal, folds.heldout[k], o);
+    }));
+  ScoreFromFolds(pool, sums, &c);
   c.seconds = SecondsSince(t0);
   return c;
 }
 
+// The all-frames solution of one degree that its folds start from.
+struct FoldStart {
+  std::vector<Eigen::Quaterniond> attitudes;
+  std::vector<std::array<double, 3>> intrinsics;
+  std::vector<double> coeffs;
+  std::vector<bool> used;
+};
+
 // Degrees 1 .. max: one continuation on all frames (each degree started from the converged one
-// below, the stars' rejections reset per degree); each fold then starts from the all-frames
-// solution of the degree (attitudes, intrinsics, distortion, rejections) and refits its training
-// frames in a few iterations (the problem is nearly linear there); scores of the degrees >= min.
+// below, its first rejection decided there: JointSolver::FitFromLower); each fold then starts
+// from the all-frames solution of the degree (attitudes, intrinsics, distortion, rejections) and
+// refits its training frames in a few iterations (the problem is nearly linear there), on the
+// pool's threads while the continuation goes on; scores of the degrees >= min.
 std::vector<CandidateScore> CrossValidateDegrees(const std::vector<CalibrationFrame>& frames, const Folds& folds,
                                                  const ModelCandidate& m, int min_degree, int max_degree,
                                                  const camera::SensorGeometry& sensor, double f0,
                                                  const JointOptions& base, const ModelSelectionOptions& o,
-                                                 double* unit_weight_sigma) {
+                                                 internal::TaskPool& pool, double* unit_weight_sigma) {
   const int n = max_degree - min_degree + 1, k_folds = static_cast<int>(folds.training.size());
   std::vector<CandidateScore> out(n);
+  std::vector<std::vector<std::future<HeldOutSum>>> sums(n);
+  std::vector<std::shared_ptr<std::vector<double>>> fold_seconds(n);
+  std::vector<double> fit_seconds(n, 0.0);
   JointOptions jo = WithModel(base, m);
   jo.distortion_degree = max_degree;
   internal::JointSolver all(frames, sensor, f0, jo);
@@ -131,51 +167,61 @@ std::vector<CandidateScore> CrossValidateDegrees(const std::vector<CalibrationFr
   for (size_t i = 0; i < frames.size(); ++i) first_star[i + 1] = first_star[i] + frames[i].stars.size();
   JointOptions warm = jo;
   warm.max_iterations = o.fold_max_iterations;
-  auto t0 = Clock::now();
+  // The queued folds use this frame's locals: they finish before an exception leaves it.
+  struct DrainOnUnwind {
+    internal::TaskPool& pool;
+    std::vector<std::vector<std::future<HeldOutSum>>>& sums;
+    ~DrainOnUnwind() {
+      for (auto& degree : sums)
+        for (auto& f : degree)
+          if (f.valid()) f.wait();
+    }
+  } drain{pool, sums};
   for (int d = 1; d <= max_degree; ++d) {
-    for (auto& p : all.stars_) p.used = true;
-    all.Fit(d, d >= min_degree ? base.outlier_rounds : 0);
+    const auto t0 = Clock::now();
+    all.FitFromLower(d, d >= min_degree ? base.outlier_rounds : 0);
     if (m.refraction && d == min_degree) all.FitRefraction(base.outlier_rounds);
     if (d < min_degree) continue;
-    CandidateScore& c = out[d - min_degree];
-    c.model = m;
-    c.model.distortion_degree = d;
-    {
-      CalibrationResult cal;
-      all.Finish(&cal);
-      unit_weight_sigma[d - min_degree] = cal.fit.unit_weight_sigma;
-    }
-    HeldOutSum sum;
-    try {
-      for (int k = 0; k < k_folds; ++k) {
+    const int c = d - min_degree;
+    out[c].model = m;
+    out[c].model.distortion_degree = d;
+    unit_weight_sigma[c] = all.UnitWeightSigma();
+    auto start = std::make_shared<FoldStart>();
+    for (size_t i = 0; i < frames.size(); ++i) start->attitudes.push_back(all.Attitude(i));
+    start->intrinsics = all.intrinsics();
+    start->coeffs = all.coeffs();
+    for (const auto& p : all.stars_) start->used.push_back(p.used);
+    fit_seconds[c] = SecondsSince(t0);
+    fold_seconds[c] = std::make_shared<std::vector<double>>(k_folds, 0.0);
+    for (int k = 0; k < k_folds; ++k)
+      sums[c].push_back(pool.Submit<HeldOutSum>([&, d, k, start, secs = fold_seconds[c]] {
+        const auto tk = Clock::now();
         std::vector<CalibrationFrame> training;
         std::vector<size_t> kept;  // indices into `all`'s stars, in the training solver's order
         for (size_t i = 0; i < frames.size(); ++i)
           if (static_cast<int>(i) % k_folds != k) {
             training.push_back(frames[i]);
-            training.back().cam_from_icrs = all.Attitude(i);
+            training.back().cam_from_icrs = start->attitudes[i];
             for (size_t j = first_star[i]; j < first_star[i + 1]; ++j) kept.push_back(j);
           }
         internal::JointSolver fold(training, sensor, f0, m.refraction ? jo : warm);
-        if (fold.intrinsics().size() == all.intrinsics().size()) fold.intrinsics() = all.intrinsics();
-        for (size_t j = 0; j < kept.size(); ++j) fold.stars_[j].used = all.stars_[kept[j]].used;
-        fold.Fit(d, 0, &all.coeffs());
+        if (fold.intrinsics().size() == start->intrinsics.size()) fold.intrinsics() = start->intrinsics;
+        for (size_t j = 0; j < kept.size(); ++j) fold.stars_[j].used = start->used[kept[j]];
+        fold.Fit(d, 0, &start->coeffs);
         if (m.refraction) fold.FitRefraction(0);
         CalibrationResult cal;
         fold.FinishCameras(&cal);
         const HeldOutSum s = ScoreHeldOut(cal, folds.heldout[k], o);
-        sum.ss_px2 += s.ss_px2;
-        sum.stars += s.stars;
-      }
-      c.ok = sum.stars > 0;
-      if (!c.ok) c.reason = "no held-out star kept";
-    } catch (const SolveError& e) {
-      c.reason = e.what();
-    }
-    c.heldout_stars = sum.stars;
-    c.score = c.ok ? std::sqrt(sum.ss_px2 / (2.0 * sum.stars)) : NAN;
-    c.seconds = SecondsSince(t0);
-    t0 = Clock::now();
+        (*secs)[k] = SecondsSince(tk);
+        return s;
+      }));
+  }
+  for (int c = 0; c < n; ++c) {
+    if (sums[c].empty()) continue;
+    ScoreFromFolds(pool, sums[c], &out[c]);
+    // The candidate's own work: its all-frames fit and its folds (they overlap other degrees).
+    out[c].seconds = fit_seconds[c];
+    for (double s : *fold_seconds[c]) out[c].seconds += s;
   }
   return out;
 }
@@ -190,8 +236,7 @@ std::vector<CandidateScore> InformationCriterionDegrees(const std::vector<Calibr
   internal::JointSolver solver(frames, sensor, f0, jo);
   auto t0 = Clock::now();
   for (int d = 1; d <= max_degree; ++d) {
-    for (auto& p : solver.stars_) p.used = true;
-    solver.Fit(d, d >= min_degree ? base.outlier_rounds : 0);
+    solver.FitFromLower(d, d >= min_degree ? base.outlier_rounds : 0);
     if (d < min_degree) continue;
     if (base.refraction.estimate && d == min_degree) solver.FitRefraction(base.outlier_rounds);
     CalibrationResult cal;
@@ -244,6 +289,7 @@ bool ModelSelectionOptions::IsValid(std::string* error) const {
     return fail(fmt::format("degrees must satisfy 1 <= min <= max <= {}", camera::PolynomialDistortion::kMaxDegree));
   if (folds < 2) return fail("folds must be >= 2");
   if (fold_max_iterations < 1) return fail("fold iterations must be >= 1");
+  if (num_threads < 1) return fail("threads must be >= 1");
   if (min_frames_for_cross_validation < 2) return fail("cross-validation needs at least 2 frames");
   if (!(min_relative_gain >= 0) || !(min_bic_drop >= 0)) return fail("gains must be >= 0");
   if (!(residuals_per_distortion_coordinate > 0)) return fail("residuals per coordinate must be > 0");
@@ -319,8 +365,9 @@ ModelSelection SelectJointModel(const std::vector<CalibrationFrame>& frames, con
     sel.folds = sel.frames <= o.leave_one_out_max_frames ? sel.frames : std::min(o.folds, sel.frames);
     const Folds folds = MakeFolds(frames, sel.folds);
     std::vector<double> uws(sel.degree_cap - o.min_degree + 1, NAN);
-    sel.candidates =
-        CrossValidateDegrees(frames, folds, plain, o.min_degree, sel.degree_cap, sensor, f0, base, o, uws.data());
+    internal::TaskPool pool(o.num_threads);
+    sel.candidates = CrossValidateDegrees(frames, folds, plain, o.min_degree, sel.degree_cap, sensor, f0, base, o,
+                                          pool, uws.data());
     std::vector<int> order(sel.candidates.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
     sel.chosen_candidate = SimplestNearBest(sel.candidates, order, sel.criterion, o);
@@ -329,7 +376,7 @@ ModelSelection SelectJointModel(const std::vector<CalibrationFrame>& frames, con
     const bool unmodelled = sel.chosen_candidate >= 0 && uws[sel.chosen_candidate] > o.ground_models_min_unit_weight_sigma;
     if (o.ground_models && unmodelled) {
       const auto try_candidate = [&](const ModelCandidate& m, bool simpler) {
-        const CandidateScore c = CrossValidate(folds, m, sensor, f0, base, o);
+        const CandidateScore c = CrossValidate(folds, m, sensor, f0, base, o, pool);
         sel.candidates.push_back(c);
         const CandidateScore& best = sel.candidates[sel.chosen_candidate];
         const double bound = best.score * (simpler ? 1.0 + o.min_relative_gain : 1.0 - o.min_relative_gain);

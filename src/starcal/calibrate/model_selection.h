@@ -49,8 +49,12 @@ struct CandidateScore {
 struct ModelSelectionOptions {
   int min_degree = 1, max_degree = 6;     // degrees tried (before the caps below)
   int folds = 3;                          // K of the K-fold cross-validation over frames
-  // Ceres iterations of a fold's refit, started from the all-frames solution of the degree.
-  int fold_max_iterations = 5;
+  // Ceres iterations of a fold's refit, started from the all-frames solution of the degree (the
+  // 72-frame OG-VT series' scores agree with 5 iterations' to 2e-5 relative).
+  int fold_max_iterations = 2;
+  // Threads for the cross-validation folds (they run beside the all-frames continuation); each
+  // fold is single-threaded and independent, so the choice and its scores do not depend on it.
+  int num_threads = 1;
   int leave_one_out_max_frames = 10;      // up to this many frames: one fold per frame
   int min_frames_for_cross_validation = 4;  // fewer: the information criterion
   // A more complex candidate replaces a simpler one only when it lowers the held-out RMS by at

@@ -60,6 +60,7 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   if (!(outlier_sigma >= 2.0 && outlier_sigma <= 100.0)) return Fail(error, "outlier sigma must be in [2, 100]");
   if (!(sigma_floor_px >= 0.0 && sigma_floor_px <= 10.0)) return Fail(error, "sigma floor must be in [0, 10] px");
   if (pixel_phase_harmonics < 0 || pixel_phase_harmonics > 8) return Fail(error, "pixel-phase harmonics must be in [0, 8]");
+  if (selection_threads < 1 || selection_threads > 1024) return Fail(error, "selection threads must be in [1, 1024]");
   if (refraction_zenith_start_icrs) {
     if (refraction != RefractionMode::kEstimate) return Fail(error, "a refraction zenith start needs the refraction estimate");
     if (!refraction_zenith_start_icrs->allFinite() || std::abs(refraction_zenith_start_icrs->norm() - 1.0) > 1e-9)
@@ -109,6 +110,7 @@ calibrate::ModelSelectionOptions SelectionOptionsFor(const CalibrationOptions& o
   calibrate::ModelSelectionOptions s;
   s.ground_models = o.select_ground_models;
   s.refraction_allowed = !has_site;
+  s.num_threads = o.selection_threads;
   std::vector<Eigen::Vector2d> px;
   for (const auto& f : frames)
     for (const auto& st : f.stars) px.push_back(st.measured_px);

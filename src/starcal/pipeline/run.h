@@ -64,6 +64,9 @@ struct CalibrationOptions {
   // refraction estimate for frames without a site); sigma_floor_px, pixel_phase_harmonics and
   // refraction must then be left at their defaults.
   bool select_ground_models = false;
+  // With select_degree: threads of the selection's cross-validation folds (the choice does not
+  // depend on it).
+  int selection_threads = 1;
   bool IsValid(std::string* error) const;
 };
 

@@ -110,19 +110,21 @@ class JointSolver {
   // Sets the attitude of frame i (a start for the next fit).
   void SetAttitude(size_t i, const Eigen::Quaterniond& q) { quats_[i] = {q.w(), q.x(), q.y(), q.z()}; }
 
-  // The robust cost (the loss of the options on whitened residuals, halved as Ceres does) of the
-  // used stars of the used frames at the current solution.
-  double Cost() const {
-    double c = 0;
+  // The unit-weight sigma sqrt(chi2 / (residuals - parameters)) of the current solution, as
+  // Finish computes it (NaN without redundancy), without the covariance.
+  double UnitWeightSigma() const {
+    double chi2 = 0;
+    int nobs = 0;
     for (size_t k = 0; k < stars_.size(); ++k) {
       if (!stars_[k].used || !frame_used_[stars_[k].frame]) continue;
-      const double s = ResidualMm(k).squaredNorm() / (stars_[k].sigma_mm * stars_[k].sigma_mm);
-      double rho[3] = {s, 1, 0};
-      if (options_.loss == "huber") ceres::HuberLoss(options_.loss_scale).Evaluate(s, rho);
-      else if (options_.loss == "cauchy") ceres::CauchyLoss(options_.loss_scale).Evaluate(s, rho);
-      c += 0.5 * rho[0];
+      chi2 += ResidualMm(k).squaredNorm() / (stars_[k].sigma_mm * stars_[k].sigma_mm);
+      ++nobs;
     }
-    return c;
+    const int ns = static_cast<int>(intrinsics_.size());
+    const int nr = refraction_active_ ? (options_.refraction.fit_b ? 4 : 3) : 0;
+    int params = 3 * ns + (degree_ > 0 ? num_free_ : 0) + nr - (options_.hold_principal_point ? 2 * ns : 0);
+    for (size_t i = 0; i < frames_.size(); ++i) params += frame_used_[i] ? 3 : 0;
+    return 2 * nobs > params ? std::sqrt(chi2 / (2 * nobs - params)) : NAN;
   }
 
   // Switches the refraction estimate on from the options' start or a search of the sphere around
