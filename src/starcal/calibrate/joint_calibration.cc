@@ -45,6 +45,7 @@ bool JointOptions::IsValid(std::string* error) const {
     return fail("the pixel-phase correction needs a distortion degree >= 1");
   if (min_stars_per_frame < 3) return fail("min stars per frame must be >= 3");
   if (max_iterations < 1) return fail("max iterations must be >= 1");
+  if (!(function_tolerance > 0 && function_tolerance < 1)) return fail("function tolerance must be in (0, 1)");
   if (num_threads < 1) return fail("threads must be >= 1");
   if (!held_principal_point_mm.allFinite()) return fail("held principal point must be finite");
   return refraction.IsValid(error);

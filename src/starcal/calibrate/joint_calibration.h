@@ -30,6 +30,9 @@ struct JointOptions {
   int pixel_phase_harmonics = 0;
   int min_stars_per_frame = 6;        // frames with fewer used stars are dropped
   int max_iterations = 50;            // Ceres iterations per round
+  // A solve stops when an iteration lowers the cost by less than this fraction (Ceres'
+  // function_tolerance); 1e-7 of chi2 is far below any parameter's sigma.
+  double function_tolerance = 1e-7;
   int num_threads = 1;                // Ceres threads
   // Ground frames without a site: estimate one shared zenith and refraction law (off by default;
   // refraction_model.h). The result's `refraction` holds the estimate.

@@ -162,6 +162,7 @@ std::vector<CandidateScore> CrossValidateDegrees(const std::vector<CalibrationFr
   std::vector<double> fit_seconds(n, 0.0);
   JointOptions jo = WithModel(base, m);
   jo.distortion_degree = max_degree;
+  jo.function_tolerance = o.continuation_function_tolerance;
   internal::JointSolver all(frames, sensor, f0, jo);
   std::vector<size_t> first_star(frames.size() + 1, 0);
   for (size_t i = 0; i < frames.size(); ++i) first_star[i + 1] = first_star[i] + frames[i].stars.size();
@@ -290,6 +291,8 @@ bool ModelSelectionOptions::IsValid(std::string* error) const {
   if (folds < 2) return fail("folds must be >= 2");
   if (fold_max_iterations < 1) return fail("fold iterations must be >= 1");
   if (num_threads < 1) return fail("threads must be >= 1");
+  if (!(continuation_function_tolerance > 0 && continuation_function_tolerance < 1))
+    return fail("continuation function tolerance must be in (0, 1)");
   if (min_frames_for_cross_validation < 2) return fail("cross-validation needs at least 2 frames");
   if (!(min_relative_gain >= 0) || !(min_bic_drop >= 0)) return fail("gains must be >= 0");
   if (!(residuals_per_distortion_coordinate > 0)) return fail("residuals per coordinate must be > 0");

@@ -50,8 +50,12 @@ struct ModelSelectionOptions {
   int min_degree = 1, max_degree = 6;     // degrees tried (before the caps below)
   int folds = 3;                          // K of the K-fold cross-validation over frames
   // Ceres iterations of a fold's refit, started from the all-frames solution of the degree (the
-  // 72-frame OG-VT series' scores agree with 5 iterations' to 2e-5 relative).
-  int fold_max_iterations = 2;
+  // 72-frame OG-VT series' scores agree with 5 iterations' to 1e-4 relative; the choice's
+  // tolerance, min_relative_gain, is 2e-3).
+  int fold_max_iterations = 1;
+  // JointOptions::function_tolerance of the all-frames continuation the folds start from (the
+  // chosen model's final fit keeps the caller's).
+  double continuation_function_tolerance = 1e-6;
   // Threads for the cross-validation folds (they run beside the all-frames continuation); each
   // fold is single-threaded and independent, so the choice and its scores do not depend on it.
   int num_threads = 1;

@@ -360,7 +360,7 @@ class JointSolver {
     so.linear_solver_ordering.reset(ordering);
     so.max_num_iterations = options_.max_iterations;
     so.num_threads = options_.num_threads;
-    so.function_tolerance = 1e-7;  // relative: 1e-7 of chi2 is far below any parameter sigma
+    so.function_tolerance = options_.function_tolerance;
     so.gradient_tolerance = 1e-12;
     so.parameter_tolerance = 1e-9;
     so.logging_type = ceres::SILENT;
