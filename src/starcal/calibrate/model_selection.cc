@@ -146,7 +146,7 @@ struct FoldStart {
 };
 
 // Degrees 1 .. max: one continuation on all frames (each degree started from the converged one
-// below, its first rejection decided there: JointSolver::FitFromLower); each fold then starts
+// below, the stars' rejections reset per degree); each fold then starts
 // from the all-frames solution of the degree (attitudes, intrinsics, distortion, rejections) and
 // refits its training frames in a few iterations (the problem is nearly linear there), on the
 // pool's threads while the continuation goes on; scores of the degrees >= min.
@@ -180,7 +180,8 @@ std::vector<CandidateScore> CrossValidateDegrees(const std::vector<CalibrationFr
   } drain{pool, sums};
   for (int d = 1; d <= max_degree; ++d) {
     const auto t0 = Clock::now();
-    all.FitFromLower(d, d >= min_degree ? base.outlier_rounds : 0);
+    for (auto& p : all.stars_) p.used = true;
+    all.Fit(d, d >= min_degree ? base.outlier_rounds : 0);
     if (m.refraction && d == min_degree) all.FitRefraction(base.outlier_rounds);
     if (d < min_degree) continue;
     const int c = d - min_degree;
@@ -237,7 +238,8 @@ std::vector<CandidateScore> InformationCriterionDegrees(const std::vector<Calibr
   internal::JointSolver solver(frames, sensor, f0, jo);
   auto t0 = Clock::now();
   for (int d = 1; d <= max_degree; ++d) {
-    solver.FitFromLower(d, d >= min_degree ? base.outlier_rounds : 0);
+    for (auto& p : solver.stars_) p.used = true;
+    solver.Fit(d, d >= min_degree ? base.outlier_rounds : 0);
     if (d < min_degree) continue;
     if (base.refraction.estimate && d == min_degree) solver.FitRefraction(base.outlier_rounds);
     CalibrationResult cal;

@@ -49,10 +49,11 @@ struct CandidateScore {
 struct ModelSelectionOptions {
   int min_degree = 1, max_degree = 6;     // degrees tried (before the caps below)
   int folds = 3;                          // K of the K-fold cross-validation over frames
-  // Ceres iterations of a fold's refit, started from the all-frames solution of the degree (the
-  // 72-frame OG-VT series' scores agree with 5 iterations' to 1e-4 relative; the choice's
-  // tolerance, min_relative_gain, is 2e-3).
-  int fold_max_iterations = 1;
+  // Ceres iterations of a fold's refit, started from the all-frames solution of the degree.
+  // Fewer bias the score low (the fold's camera stays nearer the all-frames one, which saw the
+  // held-out frames): 1 iteration scored the real tetra3 degree 3 0.4 % lower than 5, enough to
+  // change the ground models chosen inside the hold-out folds.
+  int fold_max_iterations = 5;
   // JointOptions::function_tolerance of the all-frames continuation the folds start from (the
   // chosen model's final fit keeps the caller's).
   double continuation_function_tolerance = 1e-6;
