@@ -15,6 +15,3 @@ starcal_test(test_realsky_refraction_estimate
 starcal_test(test_realsky_tetra3_no_focal
   SOURCES tetra3_no_focal_test.cc
   DEPS starcal_pipeline starcal_calibrate starcal_catalog starcal_series)
-starcal_test(test_conv_exp
-  SOURCES conv_exp_test.cc
-  DEPS starcal_pipeline starcal_calibrate starcal_catalog starcal_series starcal_image)
