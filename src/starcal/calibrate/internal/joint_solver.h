@@ -97,7 +97,7 @@ class JointSolver {
   // fit at `degree` with outlier rounds (which may bring them back). Deciding the first rejection
   // at the converged lower degree rather than after the first robust fit of the new degree with
   // every star in it matters: on the real tetra3 frames that fit (Huber, ~7 % outliers) is pulled
-  // to a principal point 25 px off, and a rejection decided there locks in an inlier set whose
+  // to a principal point ~28 px off, and a rejection decided there locks in an inlier set whose
   // minimum stays there (docs/calibration.md, "Continuation in degree").
   void FitFromLower(int degree, int outlier_rounds) {
     for (auto& p : stars_) p.used = true;
@@ -106,9 +106,6 @@ class JointSolver {
   }
 
   int degree() const { return degree_; }
-
-  // Sets the attitude of frame i (a start for the next fit).
-  void SetAttitude(size_t i, const Eigen::Quaterniond& q) { quats_[i] = {q.w(), q.x(), q.y(), q.z()}; }
 
   // The unit-weight sigma sqrt(chi2 / (residuals - parameters)) of the current solution, as
   // Finish computes it (NaN without redundancy), without the covariance.
