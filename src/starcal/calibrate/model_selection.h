@@ -50,7 +50,16 @@ struct ModelSelectionOptions {
   int min_degree = 1, max_degree = 6;     // degrees tried (before the caps below)
   int folds = 3;                          // K of the K-fold cross-validation over frames
   // Ceres iterations of a fold's refit, started from the all-frames solution of the degree.
+  // Fewer bias the score low (the fold's camera stays nearer the all-frames one, which saw the
+  // held-out frames): 1 iteration scored the real tetra3 degree 3 0.4 % lower than 5, enough to
+  // change the ground models chosen inside the hold-out folds.
   int fold_max_iterations = 5;
+  // JointOptions::function_tolerance of the all-frames continuation the folds start from (the
+  // chosen model's final fit keeps the caller's).
+  double continuation_function_tolerance = 1e-6;
+  // Threads for the cross-validation folds (they run beside the all-frames continuation); each
+  // fold is single-threaded and independent, so the choice and its scores do not depend on it.
+  int num_threads = 1;
   int leave_one_out_max_frames = 10;      // up to this many frames: one fold per frame
   int min_frames_for_cross_validation = 4;  // fewer: the information criterion
   // A more complex candidate replaces a simpler one only when it lowers the held-out RMS by at
