@@ -6,9 +6,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 #include <new>
 #include <optional>
 
@@ -85,13 +82,6 @@ int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   FLAGS_minloglevel = google::GLOG_FATAL;
   google::InitGoogleLogging(argv[0]);
-#ifdef __GLIBC__
-  // Each joint-fit solve allocates its Jacobian afresh (~20 MB for 72 frames x 300 stars); by
-  // default glibc maps such blocks from and returns them to the kernel, and page-faulting them
-  // in again cost ~7 % of a 72-frame calibrate's CPU time. Keep freed memory in the heap.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
-#endif
   CLI::App app{"starcal " STARCAL_VERSION
                ": geometric calibration of star trackers from images of the real starry sky"};
   app.require_subcommand(1);

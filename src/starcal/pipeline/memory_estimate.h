@@ -18,8 +18,8 @@ struct MemoryEstimate {
   int64_t peak_bytes = 0;         // the calibration's estimated peak memory
 };
 
-// Stars per frame: the detections' count when in memory, the CSV's size / 100 bytes per row
-// (starcal's rows are ~100-110 bytes), 300 for an image (not yet detected).
+// Stars per frame: the detections' count when in memory, a CSV's size over the bytes per row of
+// the manifest's first CSV (its lines counted), 300 for an image (not yet detected).
 MemoryEstimate EstimateRunMemory(const series::Manifest& manifest);
 
 // Throws InputError(manifest) when the estimate exceeds budget_bytes (0 = the memory available
