@@ -36,6 +36,14 @@ starcal_fuzz_target(fuzz_calibration_json SOURCES ${_dir}/fuzz_calibration_json.
 starcal_fuzz_target(fuzz_catalog_i239 SOURCES ${_dir}/fuzz_catalog.cc DEPS starcal_catalog DEFINES STARCAL_FUZZ_CATALOG_READER=0)
 starcal_fuzz_target(fuzz_catalog_i311 SOURCES ${_dir}/fuzz_catalog.cc DEPS starcal_catalog DEFINES STARCAL_FUZZ_CATALOG_READER=1)
 starcal_fuzz_target(fuzz_stellarium SOURCES ${_dir}/fuzz_catalog.cc DEPS starcal_catalog DEFINES STARCAL_FUZZ_CATALOG_READER=2)
+# Readers of files starcal writes itself (issue 20): map's inputs, truth.json, the design grid,
+# the pattern-database and catalogue caches, run's resume cache.
+starcal_fuzz_target(fuzz_map SOURCES ${_dir}/fuzz_map.cc DEPS starcal_calibration)
+starcal_fuzz_target(fuzz_truth SOURCES ${_dir}/fuzz_truth.cc DEPS starcal_sim)
+starcal_fuzz_target(fuzz_design_grid SOURCES ${_dir}/fuzz_design_grid.cc DEPS starcal_analysis)
+starcal_fuzz_target(fuzz_pattern_database SOURCES ${_dir}/fuzz_pattern_database.cc DEPS starcal_identify)
+starcal_fuzz_target(fuzz_catalog_cache SOURCES ${_dir}/fuzz_catalog_cache.cc DEPS starcal_catalog)
+starcal_fuzz_target(fuzz_resume_cache SOURCES ${_dir}/fuzz_resume_cache.cc DEPS starcal_pipeline)
 add_custom_target(fuzz_all DEPENDS ${STARCAL_FUZZ_TARGETS})
 
 # Seed writer for the image corpora (a plain program, no fuzzer runtime).
@@ -43,3 +51,9 @@ add_executable(fuzz_make_image_seeds ${_dir}/make_image_seeds.cc ${PROJECT_SOURC
 target_include_directories(fuzz_make_image_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests/image)
 target_link_libraries(fuzz_make_image_seeds PRIVATE PkgConfig::CFITSIO TIFF::TIFF PNG::PNG JPEG::JPEG)
 set_target_properties(fuzz_make_image_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
+
+# Seed writer of the cache and calibration targets (its output is committed in fuzz/corpus/).
+add_executable(fuzz_make_library_seeds ${_dir}/make_library_seeds.cc)
+target_include_directories(fuzz_make_library_seeds PRIVATE ${_dir})
+target_link_libraries(fuzz_make_library_seeds PRIVATE starcal_pipeline)
+set_target_properties(fuzz_make_library_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)

@@ -25,4 +25,11 @@ inline bool WriteInput(const std::string& path, const uint8_t* data, size_t size
   return written == size;
 }
 
+// Keys the seed writer (make_seeds.cc) and the cache targets share: the resume-cache key and
+// the content of the frame's input file whose checksum a cache entry must carry
+// (fuzz_resume_cache), and the catalogue-cache key (fuzz_catalog_cache).
+inline constexpr char kResumeKey[] = "fnv1a64:0123456789abcdef";
+inline constexpr char kResumeFrameInput[] = "x_px,y_px,flux\n10.5,20.25,1500\n";
+inline constexpr char kCatalogCacheKey[] = "fuzzkey0123456789";
+
 }  // namespace starcal::fuzz

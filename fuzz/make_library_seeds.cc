@@ -1,0 +1,234 @@
+// Writes the seed corpora of the fuzz targets whose inputs starcal itself writes (committed in
+// fuzz/corpus/<target>/; rerun after a format change): map's calibration + CSV inputs, truth.json,
+// the design grid, the pattern-database and catalogue cache files and the resume cache, each
+// through the library's own writers (camera::ToJson, CsvWriter, PatternDatabase::Save,
+// EncodeCatalogCache, pipeline::FrameReportToJson) on small made-up cameras and skies.
+// Usage: fuzz_make_library_seeds <corpus folder>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "fuzz_support.h"
+#include "starcal/analysis/distortion_maps.h"
+#include "starcal/calibration/calibration.h"
+#include "starcal/camera/camera_json.h"
+#include "starcal/camera/polynomial_distortion.h"
+#include "starcal/catalog/catalog_cache.h"
+#include "starcal/core/csv.h"
+#include "starcal/core/file_checksum.h"
+#include "starcal/identify/pattern_database.h"
+#include "starcal/pipeline/resume.h"
+
+namespace {
+
+using namespace starcal;
+using nlohmann::json;
+std::string root;
+
+void Put(const std::string& target, const std::string& name, const std::string& bytes) {
+  std::filesystem::create_directories(root + "/" + target);
+  std::ofstream(root + "/" + target + "/" + name, std::ios::binary) << bytes;
+}
+
+// A 640 x 480 px, 5 um camera with a few um of degree-3 distortion (fuzz_design_grid's camera).
+camera::CameraModel PolynomialCamera() {
+  using camera::PolynomialDistortion;
+  const int n = PolynomialDistortion::NumTerms(3);
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(2 * n);
+  for (int k = 3; k < n; ++k) {
+    c[k] = 1.5 * std::sin(1.0 + k);
+    c[n + k] = -1.1 * std::cos(0.5 + k);
+  }
+  return camera::CameraModel::Polynomial({640, 480, 5.0}, 25.0, {0.01, -0.02}, 3, c);
+}
+
+// calibration.json of the camera with every optional block map applies: uncertainty, a
+// temperature law of sensor T4, a colour term of class M, a pixel-phase block.
+json FullCalibration(const camera::CameraModel& cam) {
+  json j = camera::ToJson(cam);
+  j["uncertainty"] = {{"principal_point_x_px", 0.25}, {"principal_point_y_px", 0.3}, {"focal_length_um", 0.8}};
+  j["temperature_model"] = {{"type", "polynomial"},
+                            {"sensor", "T4"},
+                            {"reference_temperature_c", 20.0},
+                            {"valid_range_c", {10.0, 30.0}},
+                            {"focal_length_mm", {{"coefficients", {25.001, 1.2e-3, 2e-6}}}},
+                            {"principal_point_u_mm", {{"coefficients", {0.011, -1e-5}}}},
+                            {"principal_point_v_mm", {{"coefficients", {-0.021}}}}};
+  const int n1 = camera::PolynomialDistortion::NumTerms(1);
+  json du = json::array(), dv = json::array();
+  for (int k = 0; k < n1; ++k) {
+    du.push_back(0.1 * (k + 1));
+    dv.push_back(-0.05 * (k + 1));
+  }
+  j["colour_model"] = {{"type", "per_class_polynomial"},
+                       {"degree", 1},
+                       {"normalisation_radius_mm", cam.sensor.NormalisationRadiusMm()},
+                       {"classes", {{"M", {{"du_um", du}, {"dv_um", dv}}}}}};
+  j["pixel_phase"] = {{"x_sin_px", {0.02, -0.004}}, {"y_sin_px", {0.015}}};
+  return j;
+}
+
+void MapSeeds() {
+  const camera::CameraModel cam = PolynomialCamera();
+  const json full = FullCalibration(cam);
+  const Calibration calibration = Calibration::FromJson(full, "seed.json");
+  CsvWriter pixels({"x_px", "y_px"});
+  CsvWriter directions({"X", "Y", "Z"});
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(0, 0), Eigen::Vector2d(319.5, 239.5), Eigen::Vector2d(639, 479),
+                                  Eigen::Vector2d(-20, 500)}) {
+    pixels.Add(p.x()).Add(p.y()).EndRow();
+    const Eigen::Vector3d d = calibration.DirectionFromPixel(p);
+    directions.Add(d.x()).Add(d.y()).Add(d.z()).EndRow();
+  }
+  const std::string plain = camera::ToJson(cam).dump();
+  Put("fuzz_map", "pixels.txt", "pixels\n" + plain + "\n--\n" + pixels.text());
+  Put("fuzz_map", "directions.txt", "directions\n" + plain + "\n--\n" + directions.text());
+  Put("fuzz_map", "full_pixels.txt", "pixels t=25 class=M phase\n" + full.dump() + "\n--\n" + pixels.text());
+  Put("fuzz_map", "full_directions_clamped.txt", "directions t=5 phase\n" + full.dump() + "\n--\n" + directions.text());
+  const camera::CameraModel brown =
+      camera::CameraModel::BrownConrady({1024, 768, 6.9}, 35.0, {0.02, -0.01}, {-1.1e-3, 2e-4, 0.0, 1.5e-5, -1e-5});
+  Put("fuzz_map", "brown_pixels.txt", "pixels\n" + camera::ToJson(brown).dump() + "\n--\n" + pixels.text());
+}
+
+void TruthSeed() {
+  json frames = json::array();
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3 * k, Eigen::Vector3d(0.2, 0.5, 1.0).normalized()));
+    frames.push_back({{"id", "f00" + std::to_string(k)},
+                      {"series", "s01"},
+                      {"time_utc", "2016-07-02T21:00:00.000Z"},
+                      {"cam_from_icrs", {q.w(), q.x(), q.y(), q.z()}},
+                      {"focal_length_mm", 25.0 + 1e-3 * k},
+                      {"temperatures_c", {{"T4", 20.0 + k}}}});
+  }
+  json truth;
+  truth["camera"] = camera::ToJson(PolynomialCamera());
+  truth["temperature_reference_c"] = 20.0;
+  truth["focal_slope_um_per_c"] = 1.2;
+  truth["focal_sensor"] = "T4";
+  truth["frames"] = frames;
+  Put("fuzz_truth", "truth.json", truth.dump(1) + "\n");
+}
+
+void DesignGridSeed() {
+  const camera::CameraModel cam = PolynomialCamera();
+  CsvWriter w({"x_px", "y_px", "dx_um", "dy_um"});
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector2d px(i * 639.0 / 3, j * 479.0 / 3);
+      const Eigen::Vector2d d = analysis::DistortionUm(cam, px) + Eigen::Vector2d(0.05 * i, -0.03 * j);
+      w.Add(px.x()).Add(px.y()).Add(d.x()).Add(d.y()).EndRow();
+    }
+  Put("fuzz_design_grid", "design.csv", w.text());
+}
+
+// A made-up sky: `n` stars spiralling over a cap of ~12 deg around (RA, Dec) = (1, 0.3) rad.
+std::vector<catalog::CatalogStar> SmallSky(int n) {
+  std::vector<catalog::CatalogStar> stars(n);
+  for (int k = 0; k < n; ++k) {
+    catalog::CatalogStar& s = stars[k];
+    s.id = 1000 + k;
+    s.ra_rad = 1.0 + 0.1 * std::sqrt(k + 1.0) * std::cos(2.4 * k);
+    s.dec_rad = 0.3 + 0.1 * std::sqrt(k + 1.0) * std::sin(2.4 * k) / 3;
+    s.pm_ra_cosdec_mas_yr = 5.0 * k;
+    s.pm_dec_mas_yr = -3.0 * k;
+    s.v_mag = 2.0f + 0.2f * k;
+    s.b_v = 0.6f;
+    s.has_b_v = true;
+    s.spectral_class = "BAFGKM"[k % 6];
+  }
+  return stars;
+}
+
+void PatternDatabaseSeed() {
+  identify::PatternDatabaseOptions o;
+  o.pattern_fov_deg = 12.0;
+  o.pattern_stars_per_field = 5;
+  o.lattice_spacing_fraction = 0.5;
+  const identify::PatternDatabase db = identify::BuildPatternDatabase(SmallSky(10), o);
+  const std::string path = root + "/fuzz_pattern_database/small.lisdb";
+  std::filesystem::create_directories(root + "/fuzz_pattern_database");
+  db.Save(path);
+}
+
+void CatalogCacheSeed() {
+  catalog::CatalogSummary summary;
+  summary.format = "hip2";
+  summary.source = "/data/hip2.dat";
+  summary.files = {{"/data/hip2.dat", "xxh3_64:0011223344556677"}};
+  summary.identity = "fnv1a64:8899aabbccddeeff";
+  summary.max_magnitude = 6.5;
+  Put("fuzz_catalog_cache", "three.cache", catalog::EncodeCatalogCache(fuzz::kCatalogCacheKey, SmallSky(3), summary));
+}
+
+void ResumeCacheSeeds() {
+  calibrate::FrameReport r;
+  r.frame_id = "f001";
+  r.series = "s01";
+  r.time_utc = "2016-07-02T21:00:00.000Z";
+  r.exposure_ms = 1000;
+  r.temperatures_c = {{"T4", 20.5}};
+  r.stars_detected = 2;
+  r.identification_rms_um = 0.4;
+  r.false_match_probability = 1e-12;
+  r.identified_by = "lost_in_space";
+  r.identification_ms = 12.5;
+  r.identification.ok = true;
+  r.identification.cam_from_icrs = Eigen::Quaterniond(0.9, 0.1, -0.2, 0.3).normalized();
+  r.identification.focal_length_mm = 25.01;
+  r.identification.residual_rms_px = 0.08;
+  r.identification.stars_detected = 2;
+  for (const catalog::CatalogStar& s : SmallSky(2)) {
+    identify::StarObservation o;
+    o.detection_index = static_cast<int>(r.identification.stars.size());
+    o.measured_px = {10.5 + 100 * o.detection_index, 20.25};
+    o.sigma_px = 0.05;
+    o.flux = 1500;
+    o.catalog_index = o.detection_index;
+    o.catalog_id = s.id;
+    o.direction_icrs = catalog::UnitVectorIcrs(s);
+    o.v_mag = s.v_mag;
+    o.b_v = s.b_v;
+    o.spectral_class = s.spectral_class;
+    o.predicted_px = o.measured_px + Eigen::Vector2d(0.01, -0.02);
+    r.identification.stars.push_back(o);
+  }
+  const std::string checksum = BytesChecksum(fuzz::kResumeFrameInput);
+  const auto file = [&](const std::vector<calibrate::FrameReport>& reports) {
+    json list = json::array();
+    for (const auto& report : reports)
+      list.push_back({{"input_checksum", checksum}, {"report", pipeline::FrameReportToJson(report)}});
+    return json{{"key", fuzz::kResumeKey}, {"frames", list}}.dump() + "\n";
+  };
+  Put("fuzz_resume_cache", "identified.json", file({r}));
+  calibrate::FrameReport failed = r;
+  failed.frame_id = "f002";
+  failed.status = calibrate::FrameStatus::kRejected;
+  failed.reason = "minority parity";
+  failed.parity = Parity::kFlipped;
+  failed.identification.stars.clear();
+  failed.identification_rms_um = NAN;
+  Put("fuzz_resume_cache", "batch.json", file({failed, r}));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: %s <corpus folder>\n", argv[0]);
+    return 2;
+  }
+  root = argv[1];
+  MapSeeds();
+  TruthSeed();
+  DesignGridSeed();
+  PatternDatabaseSeed();
+  CatalogCacheSeed();
+  ResumeCacheSeeds();
+  return 0;
+}
