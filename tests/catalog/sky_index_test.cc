@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "starcal/catalog/catalog.h"
@@ -83,6 +84,28 @@ TEST(SkyIndex, FindsAStarExactlyAtTheCentre) {
   std::vector<Eigen::Vector3d> units = {Eigen::Vector3d(0.3, -0.4, 0.5).normalized(), {0, 0, 1}};
   const SkyIndex index(units);
   EXPECT_EQ(index.QueryCone(units[0], 0.0), std::vector<uint32_t>({0}));
+}
+
+// Regression (fuzz_pattern_database): a NaN vector made the band index a NaN cast to an
+// integer (undefined behaviour) and the RA sort compare NaNs. Now it is indexed, never found,
+// and the finite vectors are found as without it; a NaN or infinite centre finds nothing.
+TEST(SkyIndex, NonFiniteVectorsAndCentresFindNothing) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  std::mt19937_64 rng(5);
+  std::vector<Eigen::Vector3d> units = RandomUnits(200, &rng);
+  const Eigen::Vector3d center = units[7];
+  const std::vector<uint32_t> expected = BruteForce(units, center, 0.5);
+  ASSERT_GT(expected.size(), 5u);
+  units.insert(units.begin(), Eigen::Vector3d(nan, 0.0, 1.0));
+  units.push_back(Eigen::Vector3d(inf, 1.0, 0.0));
+  const SkyIndex index(units);
+  std::vector<uint32_t> found = index.QueryCone(center, 0.5);
+  for (uint32_t& i : found) --i;  // indices after the NaN vector inserted at 0
+  EXPECT_EQ(found, expected);
+  EXPECT_EQ(index.QueryCone(center, kPi).size(), units.size() - 2);  // the whole sky but the two
+  EXPECT_TRUE(index.QueryCone(Eigen::Vector3d(nan, 0, 1), 0.5).empty());
+  EXPECT_TRUE(index.QueryCone(Eigen::Vector3d(0, inf, 1), 0.5).empty());
 }
 
 TEST(UnitVectorIcrs, MatchesRaDecDefinition) {

@@ -3,10 +3,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 
 #include "lis_campaign.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/file_checksum.h"
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
 #include "starcal/identify/lis_verify.h"
@@ -193,6 +196,37 @@ TEST(LisDatabase, SaveLoadRoundTripGivesTheSameIdentification) {
 
   WriteFileAtomic(path, "not a database");
   EXPECT_THROW(PatternDatabase::Load(path), InputError);
+}
+
+// Regression (fuzz_pattern_database): a database whose checksum holds but whose star is not a
+// unit vector (a NaN here) crashed the sky index (UBSan: NaN cast to an integer); it is refused.
+TEST(LisDatabase, LoadRefusesAStarThatIsNotAUnitVector) {
+  const std::string path = std::string(STARCAL_BINARY_DIR) + "/lis_unit_test_nan_star.lisdb";
+  PatternDatabaseOptions o = PatternDatabaseOptionsForCamera(1024, 768, 6.9, 35.0, 0.1);
+  const PatternDatabase db = BuildPatternDatabase(RandomUniformSky(400, 6.0, 3), o);
+  db.Save(path);
+  std::string bytes = ReadFile(path);
+  // Layout (pattern_database_io.cc): magic 8, version 4, options 6 x 8 + 4, star count 8, then
+  // star 0's x, y, z doubles; the file ends with "xxh3_64:<16 hex>" of what precedes it.
+  const size_t star0_y = 8 + 4 + 6 * 8 + 4 + 8 + 8;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::memcpy(&bytes[star0_y], &nan, sizeof nan);
+  bytes.resize(bytes.size() - 24);
+  bytes += BytesChecksum(bytes);
+  WriteFileAtomic(path, bytes);
+  try {
+    PatternDatabase::Load(path);
+    ADD_FAILURE() << "a NaN star was loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("star 0: direction is not a unit vector"), std::string::npos) << e.what();
+  }
+  // The same file with the star's own y restored loads.
+  const double y = db.stars()[0].icrs_unit.y();
+  bytes.resize(bytes.size() - 24);
+  std::memcpy(&bytes[star0_y], &y, sizeof y);
+  bytes += BytesChecksum(bytes);
+  WriteFileAtomic(path, bytes);
+  EXPECT_EQ(PatternDatabase::Load(path).stars().size(), db.stars().size());
 }
 
 }  // namespace

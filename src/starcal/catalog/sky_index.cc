@@ -29,8 +29,13 @@ SkyIndex::SkyIndex(const std::vector<Eigen::Vector3d>& units, double band_width_
   std::vector<double> ra(n);
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d u = units[i].normalized();
-    ra[i] = RightAscension(u);
     const double band = std::floor((Declination(u) + kPi / 2) / band_width_rad_);
+    if (!std::isfinite(band) || !std::isfinite(RightAscension(u))) {
+      ra[i] = 0.0;  // a non-finite vector: band 0, never within a cone (its dot is NaN)
+      band_of[i] = 0;
+      continue;
+    }
+    ra[i] = RightAscension(u);
     band_of[i] = static_cast<uint32_t>(std::clamp(band, 0.0, double(num_bands_ - 1)));
   }
   std::vector<uint32_t> order(n);
@@ -67,7 +72,7 @@ void SkyIndex::ScanBand(size_t band, double ra_low, double ra_high, const Eigen:
 std::vector<uint32_t> SkyIndex::QueryCone(const Eigen::Vector3d& center_in,
                                           double radius_rad) const {
   std::vector<uint32_t> hits;
-  if (!(radius_rad >= 0.0) || num_bands_ == 0 || center_in.norm() == 0.0) return hits;
+  if (!(radius_rad >= 0.0) || num_bands_ == 0 || !center_in.allFinite() || center_in.norm() == 0.0) return hits;
   const Eigen::Vector3d center = center_in.normalized();
   // Small margin so vectors exactly on the rim are not lost to rounding in the band limits.
   const double margin = 1e-9;

@@ -12,11 +12,13 @@ class SkyIndex {
  public:
   SkyIndex() = default;
   // Indexes `units` (unit vectors, any common frame, e.g. ICRS). `band_width_rad` is the
-  // declination width of a band (default 1 deg).
+  // declination width of a band (default 1 deg). A non-finite vector is indexed but never
+  // returned by a query.
   explicit SkyIndex(const std::vector<Eigen::Vector3d>& units, double band_width_rad = 0.0174533);
 
   // Indices (into the vector given at construction), ascending, of every vector whose angle
-  // to `center` (same frame; normalised here) is <= radius_rad. Empty for radius_rad < 0.
+  // to `center` (same frame; normalised here) is <= radius_rad. Empty for radius_rad < 0 (or
+  // NaN) and for a zero or non-finite center.
   std::vector<uint32_t> QueryCone(const Eigen::Vector3d& center, double radius_rad) const;
 
   size_t size() const { return sorted_index_.size(); }

@@ -1,6 +1,7 @@
 // Binary cache file of a PatternDatabase (little-endian host layout; the file is a cache,
 // rebuilt by `starcal catalog build`, not an exchange format). The file ends with the XXH3
 // checksum of everything before it ("xxh3_64:<16 hex>"): a damaged file is refused.
+#include <cmath>
 #include <cstring>
 #include <type_traits>
 
@@ -118,6 +119,9 @@ PatternDatabase PatternDatabase::Load(const std::string& path) {
   for (PatternStar& s : db.stars_) {
     const double x = in.Get<double>(), y = in.Get<double>(), z = in.Get<double>();
     s.icrs_unit = Eigen::Vector3d(x, y, z);
+    // Save writes unit vectors; anything else (NaN, 0, 1e300) would poison the sky index.
+    if (!s.icrs_unit.allFinite() || std::abs(s.icrs_unit.norm() - 1.0) > 1e-6)
+      throw InputError(path, "star " + std::to_string(&s - db.stars_.data()) + ": direction is not a unit vector");
     s.v_mag = in.Get<float>();
     s.catalog_id = in.Get<uint32_t>();
     s.catalog_index = in.Get<uint32_t>();
