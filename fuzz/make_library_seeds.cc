@@ -163,6 +163,10 @@ void CatalogCacheSeed() {
   summary.files = {{"/data/hip2.dat", "xxh3_64:0011223344556677"}};
   summary.identity = "fnv1a64:8899aabbccddeeff";
   summary.max_magnitude = 6.5;
+  summary.records_read = 4;
+  summary.kept = 3;  // DecodeCatalogCache checks it against the stars
+  summary.skipped_fainter = 1;
+  summary.notes = {"made-up stars"};
   Put("fuzz_catalog_cache", "three.cache", catalog::EncodeCatalogCache(fuzz::kCatalogCacheKey, SmallSky(3), summary));
 }
 

@@ -258,6 +258,29 @@ TEST(CatalogCache, RoundTripIsEqualAndDamagedCacheIsIgnored) {
   EXPECT_TRUE(DecodeCatalogCache(ReadBytes(path), key, &stars, &summary));
 }
 
+// A star count whose product with the record size wraps around 2^64 to the bytes left passed
+// the size check and allocated that many records (found while writing fuzz_catalog_cache): a
+// cache of no star, one byte appended and the count set to 85^-1 mod 2^64 (records are 85
+// bytes), its payload check recomputed, must be refused, not allocated.
+TEST(CatalogCache, WrappingStarCountIsRefused) {
+  CatalogSummary summary;
+  summary.format = "hip2";
+  const std::string valid = EncodeCatalogCache("k", {}, summary);
+  std::vector<CatalogStar> stars;
+  CatalogSummary decoded;
+  ASSERT_TRUE(DecodeCatalogCache(valid, "k", &stars, &decoded));
+  std::string bytes = valid.substr(0, valid.size() - 16);  // without the star count and the check
+  uint64_t inverse = 85;  // Newton's iteration for 85^-1 mod 2^64 (each step doubles the bits)
+  for (int k = 0; k < 6; ++k) inverse *= 2 - 85 * inverse;
+  ASSERT_EQ(inverse * 85, 1u);
+  bytes.append(reinterpret_cast<const char*>(&inverse), 8);
+  bytes += 'x';  // the one byte "left" for the records
+  const uint64_t check = std::stoull(Fnv1a64Hex(bytes), nullptr, 16);
+  bytes.append(reinterpret_cast<const char*>(&check), 8);
+  EXPECT_FALSE(DecodeCatalogCache(bytes, "k", &stars, &decoded));
+  EXPECT_TRUE(stars.empty());
+}
+
 TEST(CatalogCache, ChangedSourceIsNotServedFromCacheAndUnwritableDirIsNoError) {
   if (!Exists(HipMainExtract())) GTEST_SKIP() << "no extract";
   const std::string dir = MakeTempDir();

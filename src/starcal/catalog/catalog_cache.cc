@@ -189,7 +189,9 @@ bool DecodeCatalogCache(const std::string& bytes, const std::string& key,
     if (!r.GetString(&note)) return false;
   }
   uint64_t num_stars = 0;
-  if (!r.Get(&num_stars) || num_stars * kStarBytes != r.remaining()) return false;
+  // Divide first: a count whose product with kStarBytes wraps around 2^64 to the bytes left
+  // would otherwise pass and allocate num_stars records.
+  if (!r.Get(&num_stars) || num_stars != r.remaining() / kStarBytes || r.remaining() % kStarBytes != 0) return false;
   std::vector<CatalogStar> stars(num_stars);
   for (CatalogStar& s : stars) {
     uint8_t has_b_v = 0, is_multiple = 0;
