@@ -46,15 +46,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                      sizeof fuzz::kResumeFrameInput - 1);
     return f;
   }();
-  if (!fuzz::WriteInput(folder + "/f001.cache.json", data, size)) return 0;
-  const pipeline::ResumeCache cache{folder, fuzz::kResumeKey};
-  const std::optional<calibrate::FrameReport> cached = pipeline::LoadCachedFrame(cache, frame);
-  if (cached) {
-    if (cached->frame_id != frame.id) std::abort();
-    // A reused report is written again when the run stores its batch: it must read back.
-    pipeline::FrameReportFromJson(pipeline::FrameReportToJson(*cached), "roundtrip.json");
-  }
   const nlohmann::json j = nlohmann::json::parse(data, data + size, nullptr, false);
+  // LoadCachedFrame checksums the frame's input file at every call (a 1 MiB buffer, slow under
+  // ASan): it is called only for a file of this cache's key, the only kind it reads further.
+  if (j.is_object() && j.contains("key") && j["key"] == fuzz::kResumeKey) {
+    if (!fuzz::WriteInput(folder + "/f001.cache.json", data, size)) return 0;
+    const pipeline::ResumeCache cache{folder, fuzz::kResumeKey};
+    const std::optional<calibrate::FrameReport> cached = pipeline::LoadCachedFrame(cache, frame);
+    if (cached) {
+      if (cached->frame_id != frame.id) std::abort();
+      // A reused report is written again when the run stores its batch: it must read back.
+      pipeline::FrameReportFromJson(pipeline::FrameReportToJson(*cached), "roundtrip.json");
+    }
+  }
   if (j.is_object() && j.contains("frames") && j["frames"].is_array())
     for (const nlohmann::json& e : j["frames"])
       if (e.is_object() && e.contains("report")) CheckReport(e["report"]);
