@@ -17,16 +17,6 @@
 
 namespace {
 
-// FNV-1a 64 of a byte range (the cache's payload check, catalog_cache.cc).
-uint64_t Fnv1a64(const char* data, size_t size) {
-  uint64_t h = 14695981039346656037ull;
-  for (size_t i = 0; i < size; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 void Decode(const std::string& bytes) {
   using namespace starcal;
   std::vector<catalog::CatalogStar> stars;
@@ -45,7 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string bytes(reinterpret_cast<const char*>(data), size);
   Decode(bytes);
   if (bytes.size() < 8) return 0;
-  const uint64_t check = Fnv1a64(bytes.data(), bytes.size() - 8);
+  const uint64_t check = std::stoull(starcal::catalog::Fnv1a64Hex(bytes.substr(0, bytes.size() - 8)), nullptr, 16);
   std::memcpy(&bytes[bytes.size() - 8], &check, 8);
   Decode(bytes);
   return 0;

@@ -14,7 +14,9 @@
 #include <nlohmann/json.hpp>
 
 #include "fuzz_support.h"
+#include "starcal/analysis/colour_model.h"
 #include "starcal/analysis/distortion_maps.h"
+#include "starcal/analysis/temperature.h"
 #include "starcal/calibration/calibration.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/camera/polynomial_distortion.h"
@@ -47,28 +49,47 @@ camera::CameraModel PolynomialCamera() {
   return camera::CameraModel::Polynomial({640, 480, 5.0}, 25.0, {0.01, -0.02}, 3, c);
 }
 
-// calibration.json of the camera with every optional block map applies: uncertainty, a
-// temperature law of sensor T4, a colour term of class M, a pixel-phase block.
+// A polynomial fit of `coefficients` about x_reference (covariance: 1e-6 of each squared).
+analysis::PolynomialFit Fit(double x_reference, const std::vector<double>& coefficients) {
+  analysis::PolynomialFit f;
+  f.ok = true;
+  f.x_reference = x_reference;
+  f.coefficients = Eigen::Map<const Eigen::VectorXd>(coefficients.data(), coefficients.size());
+  f.covariance = (1e-6 * f.coefficients.array().square() + 1e-12).matrix().asDiagonal();
+  f.points = 12;
+  return f;
+}
+
+// calibration.json of the camera with every optional block map applies, the temperature and
+// colour blocks written by the analysis' writers: uncertainty, a temperature law of sensor T4
+// valid over [10, 30] C, a colour term of class M, a pixel-phase block.
 json FullCalibration(const camera::CameraModel& cam) {
   json j = camera::ToJson(cam);
   j["uncertainty"] = {{"principal_point_x_px", 0.25}, {"principal_point_y_px", 0.3}, {"focal_length_um", 0.8}};
-  j["temperature_model"] = {{"type", "polynomial"},
-                            {"sensor", "T4"},
-                            {"reference_temperature_c", 20.0},
-                            {"valid_range_c", {10.0, 30.0}},
-                            {"focal_length_mm", {{"coefficients", {25.001, 1.2e-3, 2e-6}}}},
-                            {"principal_point_u_mm", {{"coefficients", {0.011, -1e-5}}}},
-                            {"principal_point_v_mm", {{"coefficients", {-0.021}}}}};
-  const int n1 = camera::PolynomialDistortion::NumTerms(1);
-  json du = json::array(), dv = json::array();
-  for (int k = 0; k < n1; ++k) {
-    du.push_back(0.1 * (k + 1));
-    dv.push_back(-0.05 * (k + 1));
-  }
-  j["colour_model"] = {{"type", "per_class_polynomial"},
-                       {"degree", 1},
-                       {"normalisation_radius_mm", cam.sensor.NormalisationRadiusMm()},
-                       {"classes", {{"M", {{"du_um", du}, {"dv_um", dv}}}}}};
+  analysis::TemperatureModel law;
+  law.sensor = "T4";
+  law.reference_c = 20.0;
+  law.min_c = 10.0;
+  law.max_c = 30.0;
+  law.focal_mm = Fit(20.0, {25.001, 1.2e-3, 2e-6});
+  law.u0_mm = Fit(20.0, {0.011, -1e-5});
+  law.v0_mm = Fit(20.0, {-0.021});
+  j["temperature_model"] = analysis::TemperatureModelJson(law);
+  analysis::ColourModel colour;
+  colour.in_model = true;
+  colour.degree = 1;
+  colour.radius_mm = cam.sensor.NormalisationRadiusMm();
+  colour.test.ok = colour.test.significant = true;
+  colour.test.classes = 2;
+  colour.test.p_value = 1e-6;
+  analysis::ClassCorrection m;
+  m.spectral_class = 'M';
+  m.stars = 40;
+  m.du_um = Eigen::Vector3d(0.12, -0.03, 0.05);
+  m.dv_um = Eigen::Vector3d(-0.07, 0.02, 0.04);
+  m.covariance_um2 = 1e-4 * Eigen::Matrix3d::Identity();
+  colour.classes.push_back(m);
+  j["colour_model"] = analysis::ColourModelJson(colour);
   j["pixel_phase"] = {{"x_sin_px", {0.02, -0.004}}, {"y_sin_px", {0.015}}};
   return j;
 }
