@@ -81,6 +81,39 @@ TEST(Resume, FrameReportRoundTripIsExactIncludingNaN) {
   EXPECT_THROW(FrameReportFromJson(nlohmann::json::object(), "bad.json"), InputError);
 }
 
+// Regression (fuzz_resume_cache, after 29 min): a cached count such as "stars_detected": 2e19
+// was cast to int by nlohmann's get<int>() (UBSan: outside the range of int). Every cached
+// integer must now be a JSON integer in its type's range, else InputError naming the key.
+TEST(Resume, CachedIntegersOutOfRangeOrNotIntegersAreInputErrors) {
+  const nlohmann::json good = FrameReportToJson(SampleReport());
+  const auto message = [](const nlohmann::json& j) {
+    try {
+      FrameReportFromJson(j, "cache.json");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  nlohmann::json j = good;
+  j["stars_detected"] = 2e19;
+  EXPECT_EQ(message(j), "cache.json: bad cached frame: stars_detected 2e+19 is not an integer in range");
+  j = good;
+  j["identification"]["stars_detected"] = 3000000000u;
+  EXPECT_NE(message(j).find("identification.stars_detected 3000000000 is not an integer"), std::string::npos);
+  j = good;
+  j["identification"]["stars"][0][0] = 1.5;  // detection_index
+  EXPECT_NE(message(j).find("detection_index 1.5 is not an integer"), std::string::npos);
+  j = good;
+  j["identification"]["stars"][1][5] = -1;  // catalog_index
+  EXPECT_NE(message(j).find("catalog_index -1 is not an integer"), std::string::npos);
+  j = good;
+  j["identification"]["stars"][1][6] = 4294967296u;  // catalog_id, 2^32
+  EXPECT_NE(message(j).find("catalog_id 4294967296 is not an integer"), std::string::npos);
+  j = good;
+  j["identification"]["stars"][1][6] = 4294967295u;  // the largest uint32 reads
+  EXPECT_EQ(FrameReportFromJson(j, "cache.json").identification.stars[1].catalog_id, 4294967295u);
+}
+
 TEST(Resume, CacheIsReusedOnlyForTheSameManifestOptionsAndInput) {
   const std::string dir = Scratch("cache");
   WriteFileAtomic(dir + "/manifest.json", "{\"frames\": []}\n");

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
 
@@ -35,6 +36,21 @@ std::string HexKey(uint64_t h) {
 }
 
 json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// An integer of type T from a cached JSON value: InputError unless it is a JSON integer within
+// T's range (nlohmann's get<T>() casts a float such as 2e19 to T: undefined behaviour).
+template <typename T>
+T IntegerOf(const json& v, const std::string& source, const char* key) {
+  if (v.is_number_unsigned()) {
+    const uint64_t u = v.get<uint64_t>();
+    if (u <= static_cast<uint64_t>(std::numeric_limits<T>::max())) return static_cast<T>(u);
+  } else if (v.is_number_integer()) {
+    const int64_t i = v.get<int64_t>();
+    if (i >= static_cast<int64_t>(std::numeric_limits<T>::min()) && i <= static_cast<int64_t>(std::numeric_limits<T>::max()))
+      return static_cast<T>(i);
+  }
+  throw InputError(source, std::string("bad cached frame: ") + key + " " + v.dump() + " is not an integer in range");
+}
 double NumberOr(const json& j, double fallback) { return j.is_null() ? fallback : j.get<double>(); }
 
 // File name of a frame's cache entry: the id made safe for a file name plus its hash.
@@ -168,7 +184,7 @@ calibrate::FrameReport FrameReportFromJson(const json& j, const std::string& sou
     r.time_utc = j.at("time_utc").get<std::string>();
     r.exposure_ms = j.at("exposure_ms").get<double>();
     r.temperatures_c = j.at("temperatures_c").get<std::map<std::string, double>>();
-    r.stars_detected = j.at("stars_detected").get<int>();
+    r.stars_detected = IntegerOf<int>(j.at("stars_detected"), source, "stars_detected");
     r.identification_rms_um = NumberOr(j.at("identification_rms_um"), NAN);
     const std::string status = j.at("status").get<std::string>();
     const std::optional<calibrate::FrameStatus> known = calibrate::FrameStatusFromName(status);
@@ -191,16 +207,16 @@ calibrate::FrameReport FrameReportFromJson(const json& j, const std::string& sou
                                            q.at(3).get<double>());
     out.focal_length_mm = NumberOr(id.at("focal_length_mm"), NAN);
     out.residual_rms_px = NumberOr(id.at("residual_rms_px"), NAN);
-    out.stars_detected = id.at("stars_detected").get<int>();
+    out.stars_detected = IntegerOf<int>(id.at("stars_detected"), source, "identification.stars_detected");
     for (const json& s : id.at("stars")) {
       if (!s.is_array() || s.size() != 15) throw InputError(source, "star entry must have 15 values");
       identify::StarObservation o;
-      o.detection_index = s[0].get<int>();
+      o.detection_index = IntegerOf<int>(s[0], source, "detection_index");
       o.measured_px = {s[1].get<double>(), s[2].get<double>()};
       o.sigma_px = s[3].get<double>();
       o.flux = s[4].get<double>();
-      o.catalog_index = s[5].get<uint32_t>();
-      o.catalog_id = s[6].get<uint32_t>();
+      o.catalog_index = IntegerOf<uint32_t>(s[5], source, "catalog_index");
+      o.catalog_id = IntegerOf<uint32_t>(s[6], source, "catalog_id");
       o.direction_icrs = {s[7].get<double>(), s[8].get<double>(), s[9].get<double>()};
       o.v_mag = static_cast<float>(NumberOr(s[10], NAN));
       o.b_v = static_cast<float>(NumberOr(s[11], NAN));
