@@ -4,7 +4,32 @@
 
 namespace starcal::image {
 
-void FinishColourImage(int bits, bool all_equal, Image* image) {
+const char* ColourChannelName(ColourChannel channel) {
+  switch (channel) {
+    case ColourChannel::kRed: return "red";
+    case ColourChannel::kGreen: return "green";
+    case ColourChannel::kBlue: return "blue";
+    case ColourChannel::kSum: break;
+  }
+  return "sum";
+}
+
+std::optional<ColourChannel> ColourChannelFromName(const std::string& name) {
+  for (ColourChannel c : {ColourChannel::kSum, ColourChannel::kRed, ColourChannel::kGreen, ColourChannel::kBlue})
+    if (name == ColourChannelName(c)) return c;
+  return std::nullopt;
+}
+
+PixelFormat ColourReadFormat(int bits, ColourChannel channel) {
+  if (channel == ColourChannel::kSum) return PixelFormat::kFloat32;
+  return bits == 8 ? PixelFormat::kUint8 : PixelFormat::kUint16;
+}
+
+void FinishColourImage(int bits, bool all_equal, ColourChannel channel, Image* image) {
+  if (channel != ColourChannel::kSum) {
+    image->metadata()["CHANNELS"] = ColourChannelName(channel);
+    return;
+  }
   const unsigned top_code = bits == 8 ? 255u : 65535u;
   if (!all_equal) {
     image->metadata()["CHANNELS"] = "sum R + G + B";
@@ -21,6 +46,11 @@ void FinishColourImage(int bits, bool all_equal, Image* image) {
   grey.metadata() = image->metadata();
   grey.metadata()["CHANNELS"] = "grey (R = G = B)";
   *image = std::move(grey);
+}
+
+void NoteGreyChannel(ColourChannel channel, Image* image) {
+  if (channel == ColourChannel::kSum) return;
+  image->metadata()["CHANNELS"] = std::string("grey (one channel; ") + ColourChannelName(channel) + " asked)";
 }
 
 }  // namespace starcal::image

@@ -6,6 +6,7 @@
 // metadata key MASKED_PIXELS; detection masks them.
 #include <string>
 
+#include "starcal/image/colour.h"
 #include "starcal/image/image.h"
 
 namespace starcal::image {
@@ -21,7 +22,8 @@ FileFormat FormatFromMagic(const std::string& first_bytes);
 
 // Reads any supported image, choosing the reader by magic bytes. Metadata gets FORMAT
 // ("fits", "tiff", ...) and BITPIX (8, 16, or the FITS BITPIX) besides the file's own keys.
-Image ReadImage(const std::string& path);
+// options.channel picks the channel of a colour file (image/colour.h; FITS has none).
+Image ReadImage(const std::string& path, const ReadOptions& options = {});
 
 // FITS via CFITSIO: the first image HDU holding data (primary or extension), BITPIX
 // 8/16/32/-32/-64 with BZERO/BSCALE applied. Unsigned 8/16-bit data (BITPIX 8, or 16 with
@@ -30,15 +32,18 @@ Image ReadImage(const std::string& path);
 Image ReadFits(const std::string& path);
 
 // TIFF via libtiff, 8/16-bit unsigned, strips or tiles, any compression libtiff decodes;
-// grey as is, RGB(A) averaged to grey (float32). Warnings are silenced.
-Image ReadTiff(const std::string& path);
+// grey as is, RGB(A) as options.channel says (image/colour.h; alpha ignored). Warnings are
+// silenced.
+Image ReadTiff(const std::string& path, const ReadOptions& options = {});
 
-// PNG via libpng, 8/16-bit; grey as is, colour averaged to grey (float32), alpha ignored.
-Image ReadPng(const std::string& path);
+// PNG via libpng, 8/16-bit; grey as is, colour (RGB, RGBA, palette) as options.channel says
+// (image/colour.h), alpha ignored.
+Image ReadPng(const std::string& path, const ReadOptions& options = {});
 
-// JPEG via libjpeg, 8-bit; grey as is, colour converted to grey by libjpeg. Any libjpeg
-// warning (truncated data, corrupt segments) is an error.
-Image ReadJpeg(const std::string& path);
+// JPEG via libjpeg, 8-bit; grey as is; colour: libjpeg's luminance for kSum, else the RGB
+// channel asked for (a CMYK JPEG with a channel asked is refused). Any libjpeg warning
+// (truncated data, corrupt segments) is an error.
+Image ReadJpeg(const std::string& path, const ReadOptions& options = {});
 
 // Writes an integer image (kUint8 or kUint16) as a 16-bit FITS primary HDU (BITPIX 16,
 // BZERO 32768), atomically (temp file + rename). Metadata keys that are valid FITS keyword

@@ -9,6 +9,7 @@
 
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/image/colour.h"
 #include "starcal/image/image_io.h"
 #include "starcal/image/reader_checks.h"
 
@@ -38,7 +39,7 @@ void JpegSilent(j_common_ptr) {}
 
 }  // namespace
 
-Image ReadJpeg(const std::string& path) {
+Image ReadJpeg(const std::string& path, const ReadOptions& options) {
   const std::string bytes = ReadFile(path);
   if (bytes.empty()) throw InputError(path, "file is empty");
   jpeg_decompress_struct info;
@@ -68,10 +69,19 @@ Image ReadJpeg(const std::string& path) {
     jpeg_destroy_decompress(&info);
     throw;
   }
-  info.out_color_space = JCS_GRAYSCALE;  // libjpeg converts colour (YCbCr/RGB) to luminance
+  // kSum: libjpeg converts colour (YCbCr/RGB) to luminance; a channel: decoded as RGB, one taken.
+  const bool colour = info.num_components > 1;
+  const int channel = colour ? ChannelIndex(options.channel) : -1;
+  if (channel >= 0 && info.num_components != 3) {
+    jpeg_destroy_decompress(&info);
+    throw InputError(path, std::string("cannot take the ") + ColourChannelName(options.channel) + " channel of a " +
+                               std::to_string(info.num_components) + "-component JPEG (need RGB / YCbCr)");
+  }
+  info.out_color_space = channel >= 0 ? JCS_RGB : JCS_GRAYSCALE;
   jpeg_start_decompress(&info);
   const long long width = info.output_width, height = info.output_height;
-  if (width <= 0 || height <= 0 || width * height > (1LL << 28) || info.output_components != 1) {
+  const int components = channel >= 0 ? 3 : 1;
+  if (width <= 0 || height <= 0 || width * height > (1LL << 28) || info.output_components != components) {
     jpeg_destroy_decompress(&info);
     throw InputError(path, "unsupported JPEG size or layout");
   }
@@ -85,14 +95,15 @@ Image ReadJpeg(const std::string& path) {
                                " bytes can hold");
   }
   image = Image(static_cast<int>(width), static_cast<int>(height), PixelFormat::kUint8);
-  row.resize(width);
+  row.resize(width * components);
   while (info.output_scanline < info.output_height) {
     JSAMPROW row_pointer = row.data();
     const int y = static_cast<int>(info.output_scanline);
     if (jpeg_read_scanlines(&info, &row_pointer, 1) != 1) break;
     if (errors.warnings > 0) break;  // corrupt or truncated data: an error below, stop decoding padding
     uint16_t* out = image.u16_row(y);
-    for (long long x = 0; x < width; ++x) out[x] = row[x];
+    const int c = std::max(channel, 0);
+    for (long long x = 0; x < width; ++x) out[x] = row[x * components + c];
   }
   if (errors.warnings > 0) {  // stopped early: finishing would be an error of its own
     jpeg_destroy_decompress(&info);
@@ -103,6 +114,9 @@ Image ReadJpeg(const std::string& path) {
   if (errors.warnings > 0) throw InputError(path, std::string("corrupt JPEG data: ") + errors.message);
   image.metadata()["FORMAT"] = "jpeg";
   image.metadata()["BITPIX"] = "8";
+  if (channel >= 0) image.metadata()["CHANNELS"] = ColourChannelName(options.channel);
+  else if (colour) image.metadata()["CHANNELS"] = "luminance Y";
+  else NoteGreyChannel(options.channel, &image);
   return image;
 }
 

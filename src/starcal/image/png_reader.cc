@@ -38,7 +38,7 @@ void PngWarning(png_structp, png_const_charp) {}
 
 }  // namespace
 
-Image ReadPng(const std::string& path) {
+Image ReadPng(const std::string& path, const ReadOptions& options) {
   const std::string bytes = ReadFile(path);
   PngSource source;
   source.bytes = &bytes;
@@ -71,7 +71,8 @@ Image ReadPng(const std::string& path) {
     const bool grey_input = color_type == PNG_COLOR_TYPE_GRAY || color_type == PNG_COLOR_TYPE_GRAY_ALPHA;
     const long long buffer_bytes = (color_type == PNG_COLOR_TYPE_PALETTE ? 3 : png_get_channels(png, info)) * (bit_depth / 8);
     try {
-      internal::CheckImageSize(path, width, height, grey_input ? PixelFormat::kUint16 : PixelFormat::kFloat32, buffer_bytes);
+      internal::CheckImageSize(path, width, height, grey_input ? PixelFormat::kUint16 : ColourReadFormat(bit_depth, options.channel),
+                               buffer_bytes);
     } catch (const InputError& e) {
       problem = e.problem();
     }
@@ -85,7 +86,10 @@ Image ReadPng(const std::string& path) {
   const int channels = png_get_channels(png, info);
   const size_t row_bytes = png_get_rowbytes(png, info);
   const bool grey = color_type == PNG_COLOR_TYPE_GRAY || color_type == PNG_COLOR_TYPE_GRAY_ALPHA;
-  const PixelFormat format = !grey ? PixelFormat::kFloat32 : bit_depth == 8 ? PixelFormat::kUint8 : PixelFormat::kUint16;
+  const int channel = ChannelIndex(options.channel);  // -1: the sum
+  const PixelFormat format = !grey                ? ColourReadFormat(bit_depth, options.channel)
+                             : bit_depth == 8 ? PixelFormat::kUint8
+                                              : PixelFormat::kUint16;
   image = Image(static_cast<int>(width), static_cast<int>(height), format);
   pixels.resize(row_bytes * height);
   rows.resize(height);
@@ -104,8 +108,10 @@ Image ReadPng(const std::string& path) {
         const uint8_t* p = row + (static_cast<size_t>(x) * channels + c) * bytes_per_sample;
         return bytes_per_sample == 1 ? p[0] : (static_cast<unsigned>(p[0]) << 8) | p[1];  // PNG is big-endian
       };
-      if (grey) {
+      if (grey) {  // sample 1 of grey + alpha is the alpha
         image.u16_row(y)[x] = static_cast<uint16_t>(sample(0));
+      } else if (channel >= 0) {  // sample 3 of RGBA is the alpha, never read
+        image.u16_row(y)[x] = static_cast<uint16_t>(sample(channel));
       } else {
         image.f32_row(y)[x] = CombineRgb(sample(0), sample(1), sample(2), top_code, &all_equal);
       }
@@ -113,7 +119,8 @@ Image ReadPng(const std::string& path) {
   }
   image.metadata()["FORMAT"] = "png";
   image.metadata()["BITPIX"] = std::to_string(bit_depth);
-  if (!grey) FinishColourImage(bit_depth, all_equal, &image);
+  if (!grey) FinishColourImage(bit_depth, all_equal, options.channel, &image);
+  else NoteGreyChannel(options.channel, &image);
   return image;
 }
 

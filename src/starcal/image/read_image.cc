@@ -32,7 +32,7 @@ FileFormat FormatFromMagic(const std::string& b) {
   return FileFormat::kUnknown;
 }
 
-Image ReadImage(const std::string& path) {
+Image ReadImage(const std::string& path, const ReadOptions& options) {
   if (CheckInputFile(path) > kMaxInputFileBytes)
     throw InputError(path, "more than the " + ByteCountText(kMaxInputFileBytes) + " an input file may have");
   std::ifstream in(path, std::ios::binary);
@@ -44,9 +44,9 @@ Image ReadImage(const std::string& path) {
   try {
     switch (FormatFromMagic(first)) {
       case FileFormat::kFits: return ReadFits(path);
-      case FileFormat::kTiff: return ReadTiff(path);
-      case FileFormat::kPng: return ReadPng(path);
-      case FileFormat::kJpeg: return ReadJpeg(path);
+      case FileFormat::kTiff: return ReadTiff(path, options);
+      case FileFormat::kPng: return ReadPng(path, options);
+      case FileFormat::kJpeg: return ReadJpeg(path, options);
       case FileFormat::kUnknown: break;
     }
   } catch (const std::bad_alloc&) {

@@ -34,9 +34,10 @@ struct TiffCloser {
   void operator()(TIFF* tiff) const { TIFFClose(tiff); }
 };
 
-// Copies one decoded block (strip or tile) of `block_w` x `block_h` pixels at (x0, y0).
+// Copies one decoded block (strip or tile) of `block_w` x `block_h` pixels at (x0, y0);
+// colour: sample `channel` (0..2), or the sum when -1 (sample 3 of RGBA, the alpha, is never read).
 void CopyBlock(const std::vector<uint8_t>& block, int block_w, int block_h, int x0, int y0,
-               int bits, int samples, Image* image, bool* all_equal) {
+               int bits, int samples, int channel, Image* image, bool* all_equal) {
   const int width = image->width_px(), height = image->height_px();
   const size_t bytes_per_sample = bits / 8;
   for (int by = 0; by < block_h && y0 + by < height; ++by) {
@@ -52,6 +53,8 @@ void CopyBlock(const std::vector<uint8_t>& block, int block_w, int block_h, int 
       const int x = x0 + bx, y = y0 + by;
       if (samples == 1) {
         image->u16_row(y)[x] = static_cast<uint16_t>(sample(0));
+      } else if (channel >= 0) {
+        image->u16_row(y)[x] = static_cast<uint16_t>(sample(channel));
       } else {
         image->f32_row(y)[x] = CombineRgb(static_cast<unsigned>(sample(0)), static_cast<unsigned>(sample(1)),
                                           static_cast<unsigned>(sample(2)), bits == 8 ? 255u : 65535u, all_equal);
@@ -67,7 +70,7 @@ void AddTagText(TIFF* tiff, uint32_t tag, const char* key, Image* image) {
 
 }  // namespace
 
-Image ReadTiff(const std::string& path) {
+Image ReadTiff(const std::string& path, const ReadOptions& options) {
   CheckInputFile(path);
   TIFFSetWarningHandler(TiffIgnoreWarning);
   TIFFSetErrorHandler(TiffErrorHandler);
@@ -94,7 +97,10 @@ Image ReadTiff(const std::string& path) {
   if (samples == 1 && photometric != PHOTOMETRIC_MINISBLACK) {
     throw InputError(path, "unsupported TIFF photometric interpretation " + std::to_string(photometric) + " (need min-is-black grey)");
   }
-  const PixelFormat format = samples > 1 ? PixelFormat::kFloat32 : bits == 8 ? PixelFormat::kUint8 : PixelFormat::kUint16;
+  const int channel = ChannelIndex(options.channel);  // -1: the sum
+  const PixelFormat format = samples > 1  ? ColourReadFormat(bits, options.channel)
+                             : bits == 8 ? PixelFormat::kUint8
+                                         : PixelFormat::kUint16;
   // The decoding buffer is one strip or tile: at most the whole image's samples.
   internal::CheckImageSize(path, width, height, format, static_cast<long long>(samples) * (bits / 8));
   uint16_t compression = COMPRESSION_NONE;
@@ -123,7 +129,7 @@ Image ReadTiff(const std::string& path) {
         if (TIFFReadEncodedTile(tiff.get(), index, block.data(), block.size()) < 0) {
           throw fail("cannot decode TIFF tile (truncated or corrupt?)");
         }
-        CopyBlock(block, tile_w, tile_h, x, y, bits, samples, &image, &all_equal);
+        CopyBlock(block, tile_w, tile_h, x, y, bits, samples, channel, &image, &all_equal);
       }
     }
   } else {
@@ -139,7 +145,7 @@ Image ReadTiff(const std::string& path) {
       const tmsize_t expected = static_cast<tmsize_t>(width) * rows * samples * (bits / 8);
       const tmsize_t got = TIFFReadEncodedStrip(tiff.get(), index, block.data(), expected);
       if (got < expected) throw fail("cannot decode TIFF strip " + std::to_string(index) + " (truncated or corrupt?)");
-      CopyBlock(block, width, rows, 0, y, bits, samples, &image, &all_equal);
+      CopyBlock(block, width, rows, 0, y, bits, samples, channel, &image, &all_equal);
     }
   }
   image.metadata()["FORMAT"] = "tiff";
@@ -149,7 +155,8 @@ Image ReadTiff(const std::string& path) {
   AddTagText(tiff.get(), TIFFTAG_SOFTWARE, "SOFTWARE", &image);
   AddTagText(tiff.get(), TIFFTAG_MAKE, "MAKE", &image);
   AddTagText(tiff.get(), TIFFTAG_MODEL, "MODEL", &image);
-  if (samples > 1) FinishColourImage(bits, all_equal, &image);
+  if (samples > 1) FinishColourImage(bits, all_equal, options.channel, &image);
+  else NoteGreyChannel(options.channel, &image);
   return image;
 }
 
