@@ -156,6 +156,43 @@ TEST_F(HostileLibrary, BadPixelMaskIsReadAndCheckedAgainstTheSensor) {
   EXPECT_EQ(series::ParseManifest(written.dump(), "w.json", dir_).camera.bad_pixel_mask->count(), 2);
 }
 
+// camera.dark_frame and camera.channel (issue 21): the dark frame is read relative to the
+// manifest (with the channel), of the sensor's size, all finite; a missing file, a wrong size
+// or a bad channel name is one line naming the key (and the file).
+TEST_F(HostileLibrary, DarkFrameAndChannelAreReadAndChecked) {
+  Write("det.csv", "x_px,y_px,flux\n1,2,3\n");
+  nlohmann::json m = MinimalManifest();
+  m["camera"]["dark_frame"] = "dark.fits";
+  EXPECT_EQ(ProblemOf([&] { series::ParseManifest(m.dump(), "m.json", dir_); }).rfind("m.json: camera.dark_frame: '" + dir_ + "/dark.fits'", 0), 0u);
+  image::WriteFits16(dir_ + "/dark.fits", image::Image(100, 80, image::PixelFormat::kUint16));
+  EXPECT_EQ(ProblemOf([&] { series::ParseManifest(m.dump(), "m.json", dir_); }),
+            "m.json: camera.dark_frame: '" + dir_ + "/dark.fits': dark frame is 100 x 80 px, the camera 1024 x 768");
+  image::Image dark(1024, 768, image::PixelFormat::kUint16);
+  dark.set(3, 4, 17);
+  dark.set(1023, 767, 65535);
+  image::WriteFits16(dir_ + "/dark.fits", dark);
+  m["camera"]["channel"] = "green";
+  const series::Manifest read = series::ParseManifest(m.dump(), "m.json", dir_);
+  ASSERT_NE(read.camera.dark_frame, nullptr);
+  EXPECT_EQ(read.camera.dark_frame->format(), image::PixelFormat::kFloat32);
+  EXPECT_EQ(read.camera.dark_frame->at(3, 4), 17.0);
+  EXPECT_EQ(read.camera.dark_frame->at(1023, 767), 65535.0);
+  EXPECT_EQ(read.camera.dark_frame->at(4, 3), 0.0);
+  EXPECT_EQ(read.camera.channel, image::ColourChannel::kGreen);
+  const nlohmann::json written = series::ManifestToJson(read, dir_);
+  EXPECT_EQ(written["camera"]["dark_frame"], "dark.fits");
+  EXPECT_EQ(written["camera"]["channel"], "green");
+  const series::Manifest again = series::ParseManifest(written.dump(), "w.json", dir_);
+  EXPECT_EQ(again.camera.channel, image::ColourChannel::kGreen);
+  EXPECT_EQ(again.camera.dark_frame->at(3, 4), 17.0);
+  m["camera"]["channel"] = "Green";
+  EXPECT_EQ(ProblemOf([&] { series::ParseManifest(m.dump(), "m.json", dir_); }),
+            "m.json: camera.channel: 'Green' is not one of sum, red, green, blue");
+  m["camera"]["channel"] = "sum";
+  EXPECT_EQ(series::ParseManifest(m.dump(), "m.json", dir_).camera.channel, image::ColourChannel::kSum);
+  EXPECT_FALSE(series::ManifestToJson(series::ParseManifest(m.dump(), "m.json", dir_), dir_)["camera"].contains("channel"));
+}
+
 TEST_F(HostileLibrary, ImageBudgetIsCheckedWithoutOverflow) {
   EXPECT_NO_THROW(image::CheckImageBudget("a", 8192, 8192, 4));     // 256 MiB
   EXPECT_NE(ProblemOf([] { image::CheckImageBudget("a", 8192, 8192, 10); }).find("needs 640 MiB"), std::string::npos);

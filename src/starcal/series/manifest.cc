@@ -10,6 +10,7 @@
 #include "starcal/core/error.h"
 #include "starcal/core/input_file.h"
 #include "starcal/core/units.h"
+#include "starcal/image/fixed_pattern.h"
 #include "starcal/series/manifest_keys.h"
 
 namespace starcal::series {
@@ -165,6 +166,22 @@ Manifest ParseManifest(const std::string& text, const std::string& source,
   if (m.camera.pixel_pitch_um > 1000) cam.Fail("pixel_pitch_um", fmt::format("{} um is not a pixel pitch (over 1 mm)", m.camera.pixel_pitch_um));
   if (cam.Has("focal_length_range_mm") && cam.Has("focal_length_mm"))
     cam.Fail("focal_length_range_mm", "conflicts with 'focal_length_mm' (give one of them)");
+  if (cam.Has("channel")) {
+    const std::string name = cam.String("channel");
+    const std::optional<image::ColourChannel> channel = image::ColourChannelFromName(name);
+    if (!channel) cam.Fail("channel", fmt::format("'{}' is not one of sum, red, green, blue", name));
+    m.camera.channel = *channel;
+  }
+  if (cam.Has("dark_frame")) {  // any image format, the sensor's size; subtracted before detection
+    m.camera.dark_frame_path = Resolve(folder, cam.String("dark_frame"));
+    CheckFrameFile(cam, "dark_frame", m.camera.dark_frame_path);
+    try {
+      m.camera.dark_frame = std::make_shared<const image::Image>(image::ReadDarkFrame(
+          m.camera.dark_frame_path, m.camera.width_px, m.camera.height_px, image::ReadOptions{m.camera.channel}));
+    } catch (const InputError& e) {  // "m.json: camera.dark_frame: 'f': dark frame is 10 x 12 px, ..."
+      cam.Fail("dark_frame", fmt::format("'{}': {}", m.camera.dark_frame_path, e.problem()));
+    }
+  }
   if (cam.Has("bad_pixel_mask")) {  // a FITS or PNG of the sensor's size, non-zero where bad
     m.camera.bad_pixel_mask_path = Resolve(folder, cam.String("bad_pixel_mask"));
     CheckFrameFile(cam, "bad_pixel_mask", m.camera.bad_pixel_mask_path);
@@ -329,6 +346,8 @@ json ManifestToJson(const Manifest& m, const std::string& folder) {
   if (m.camera.focal_length_mm) j["camera"]["focal_length_mm"] = *m.camera.focal_length_mm;
   if (!m.camera.bad_pixel_mask_path.empty())
     j["camera"]["bad_pixel_mask"] = RelativeTo(m.camera.bad_pixel_mask_path, folder);
+  if (!m.camera.dark_frame_path.empty()) j["camera"]["dark_frame"] = RelativeTo(m.camera.dark_frame_path, folder);
+  if (m.camera.channel != image::ColourChannel::kSum) j["camera"]["channel"] = image::ColourChannelName(m.camera.channel);
   if (m.camera.focal_length_range_mm)
     j["camera"]["focal_length_range_mm"] = {m.camera.focal_length_range_mm->first,
                                             m.camera.focal_length_range_mm->second};

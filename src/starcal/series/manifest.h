@@ -14,6 +14,7 @@
 #include "starcal/core/parity.h"
 #include "starcal/core/rotation.h"
 #include "starcal/detect/detection.h"
+#include "starcal/image/colour.h"
 #include "starcal/image/image.h"
 #include "starcal/image/pixel_mask.h"
 
@@ -37,6 +38,14 @@ struct CameraSpec {
   // its bad pixels, read with the manifest (null when not given).
   std::string bad_pixel_mask_path;
   std::shared_ptr<const image::PixelMask> bad_pixel_mask;
+  // camera.channel: which channel of colour image files is read ("sum" default, "red", "green",
+  // "blue"; image/colour.h), for every frame and the dark frame.
+  image::ColourChannel channel = image::ColourChannel::kSum;
+  // camera.dark_frame: the dark frame (absolute path; empty when not given) and its pixels as
+  // float32, read with the manifest (null when not given); subtracted from every image frame
+  // before detection (image/fixed_pattern.h).
+  std::string dark_frame_path;
+  std::shared_ptr<const image::Image> dark_frame;
 };
 
 // Fields of view (deg, full angle across the sensor width) identification searches when the

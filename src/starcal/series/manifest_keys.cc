@@ -13,7 +13,8 @@ const std::vector<std::string>& AllowedManifestKeys(ManifestObject object) {
   static const std::vector<std::string> kTop = {"camera", "site", "catalog", "frames", "velocity_km_s",
                                                 "provenance_note"};
   static const std::vector<std::string> kCamera = {"width_px", "height_px", "pixel_pitch_um", "focal_length_mm",
-                                                   "parity", "focal_length_range_mm", "bad_pixel_mask"};
+                                                   "parity", "focal_length_range_mm", "bad_pixel_mask",
+                                                   "dark_frame", "channel"};
   static const std::vector<std::string> kSite = {"latitude_deg", "longitude_deg", "height_m", "pressure_hpa",
                                                  "temperature_c", "relative_humidity", "wavelength_um"};
   // pattern_database: read by pipeline/identify_frames.cc (written by the tetra3 script).
