@@ -11,3 +11,6 @@ starcal_test(test_pipeline_hints
 starcal_test(test_pipeline_hot_pixels
   SOURCES hot_pixel_series_test.cc ../detect/star_field.cc
   DEPS starcal_pipeline Eigen3::Eigen)
+starcal_test(test_pipeline_fixed_pattern
+  SOURCES fixed_pattern_series_test.cc ../detect/star_field.cc
+  DEPS starcal_pipeline Eigen3::Eigen)

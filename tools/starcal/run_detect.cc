@@ -46,6 +46,7 @@ Command AddDetect(CLI::App& app) {
                                                     : detect::CentroidMethod::kFirstMoment;
     o.detect.max_stars = a->max_stars;
     o.hot_pixel_map = !a->detection.no_hot_pixel_map;
+    o.fixed_pattern = FixedPatternOptionsOf(a->detection);
     std::string why;
     if (!o.IsValid(&why)) throw OptionsError("detect: " + why);
     ProgressPrinter progress("detect", a->quiet);
@@ -77,6 +78,8 @@ Command AddDetect(CLI::App& app) {
                 summary["frames_unreadable"].get<int>(), summary["stars_per_ok_frame"].get<double>(), a->out.c_str());
     if (o.hot_pixel_map || masks.given_mask_pixels > 0)
       std::printf("%s\n", pipeline::SeriesMasksLine(masks).c_str());
+    if (!masks.fixed_pattern.description.empty())
+      std::printf("subtracted from every frame before detection: %s\n", masks.fixed_pattern.description.c_str());
     return 0;
   };
   return {sub, run};

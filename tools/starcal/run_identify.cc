@@ -31,6 +31,7 @@ pipeline::IdentifyOptions MakeIdentifyOptions(const IdentifyArgs& a) {
   o.detection = a.detection.options;
   o.detection_options_given = GivenDetectionArgs(a.detection);
   o.hot_pixel_map = !a.detection.no_hot_pixel_map;
+  o.fixed_pattern = FixedPatternOptionsOf(a.detection);
   return o;
 }
 

@@ -104,6 +104,7 @@ nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames, c
                         {"hot_pixel_candidates", s.hot_pixel_candidates.size()},
                         {"redetected_with_hot_pixel_map", f.redetected},
                         {"psf_fwhm_px", number_or_null(s.psf_fwhm_px)},
+                        {"channels", f.channels},
                         {"seconds", f.seconds}};
     list.push_back(j);
   }
@@ -125,6 +126,16 @@ nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames, c
                          {"hot_pixels_csv", masks->hot_pixels_csv},
                          {"masked_pixels_per_frame", masks->masked_pixels},
                          {"frames_redetected", masks->frames_redetected}};
+    const FixedPatternInfo& p = masks->fixed_pattern;
+    out["channel"] = masks->channel;
+    out["fixed_pattern"] = {{"subtracted", p.description},
+                            {"dark_frame", p.dark_frame_path.empty() ? nlohmann::json() : nlohmann::json(p.dark_frame_path)},
+                            {"series_median", p.median},
+                            {"median_frames", p.median_frame_ids},
+                            {"median_level_adu", p.median ? nlohmann::json(p.median_level_adu) : nlohmann::json()},
+                            {"median_pattern_rms_adu", p.median ? nlohmann::json(p.pattern_rms_adu) : nlohmann::json()},
+                            {"median_bands", p.median_bands},
+                            {"median_stack_bytes", p.median_stack_bytes}};
   }
   return out;
 }

@@ -30,7 +30,8 @@ series::Manifest DetectedManifest(const series::Manifest& manifest, const std::v
 // detect.json body: totals, the masks (`masks`, may be null: key "bad_pixels" left out) and one
 // entry per frame (id, status, reason, stars, background_adu, noise_adu, the gain of the fit and
 // its source (gain_e_per_adu, gain_sigma_e_per_adu, gain_source: "keyword", "estimated", "none
-// (too few stars)", ...), flag counts, masked pixels, seconds).
+// (too few stars)", ...), flag counts, masked pixels, the image's CHANNELS, seconds); with `masks`
+// also "channel" (camera.channel) and "fixed_pattern" (what was subtracted before detection).
 nlohmann::json DetectionSummaryJson(const std::vector<FrameDetection>& frames, const SeriesMasks* masks = nullptr);
 
 }  // namespace starcal::pipeline

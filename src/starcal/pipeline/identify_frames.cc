@@ -35,7 +35,7 @@ bool IdentifyOptions::IsValid(std::string* error) const {
     if (error) *error = "threads must be >= 1";
     return false;
   }
-  return detection.IsValid(error) && hot_pixels.IsValid(error);
+  return detection.IsValid(error) && hot_pixels.IsValid(error) && fixed_pattern.IsValid(error);
 }
 
 void CheckDetectionOptionsApply(const series::Manifest& m, const IdentifyOptions& opt) {
@@ -96,6 +96,7 @@ DetectedSeries DetectSeriesForIdentification(const series::Manifest& m, const Id
   o.num_threads = opt.num_threads;
   o.hot_pixel_map = opt.hot_pixel_map;
   o.hot_pixels = opt.hot_pixels;
+  o.fixed_pattern = opt.fixed_pattern;
   SeriesDetection detected = DetectSeries(m, o, progress);
   DetectedSeries out;
   out.manifest = m;
@@ -137,7 +138,8 @@ calibrate::FrameReport IdentifyOne(const series::Manifest& m, const series::Fram
     } else {
       const std::string name = source == series::FrameStarsSource::kImage ? "frame " + f.id + " image" : f.image_path;
       image::Image read;
-      if (source == series::FrameStarsSource::kImageFile) read = image::ReadImage(f.image_path);
+      if (source == series::FrameStarsSource::kImageFile)
+        read = image::ReadImage(f.image_path, image::ReadOptions{m.camera.channel});
       const image::Image& img = source == series::FrameStarsSource::kImage ? *f.image : read;
       if (img.width_px() != m.camera.width_px || img.height_px() != m.camera.height_px) {
         r.status = calibrate::FrameStatus::kUnreadable;
@@ -269,7 +271,7 @@ std::vector<calibrate::FrameReport> IdentifyFrames(const series::Manifest& m_in,
   std::optional<DetectedSeries> detected;
   const int n_in = static_cast<int>(m_in.frames.size());
   Progress identify_progress = progress;
-  if (opt.hot_pixel_map && HasImageFrames(m_in)) {
+  if (NeedsSeriesDetection(m_in, opt.hot_pixel_map, opt.fixed_pattern)) {
     Progress detect_progress;
     if (progress) {
       detect_progress = [&](int done, int) { progress(done, 2 * n_in); };

@@ -40,6 +40,9 @@ struct IdentifyOptions {
   // first, the map built from all of them and masked, then the frames are identified.
   bool hot_pixel_map = true;
   detect::HotPixelMapOptions hot_pixels;
+  // The series median frame (fixed_pattern_series.h); with it, or a camera.dark_frame, the image
+  // frames are detected as a series first too.
+  FixedPatternOptions fixed_pattern;
   bool IsValid(std::string* error) const;
 };
 

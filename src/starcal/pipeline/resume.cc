@@ -279,7 +279,7 @@ std::vector<calibrate::FrameReport> IdentifyFramesResumable(const series::Manife
   // The series detection (hot-pixel map) over all frames; the batches identify its detections.
   std::optional<DetectedSeries> detected;
   IdentifyOptions batch_options = options;
-  if (options.hot_pixel_map && HasImageFrames(m)) {
+  if (NeedsSeriesDetection(m, options.hot_pixel_map, options.fixed_pattern)) {
     detected = DetectSeriesForIdentification(m, options);
     if (masks != nullptr) *masks = detected->masks;
     batch_options.detection_options_given.clear();  // checked above; the batches hold detections

@@ -15,6 +15,7 @@
 
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/image/fixed_pattern.h"
 #include "starcal/image/image_io.h"
 #include "starcal/series/detections_csv.h"
 
@@ -23,6 +24,7 @@ namespace starcal::pipeline {
 bool DetectFramesOptions::IsValid(std::string* error) const {
   if (!detect.IsValid(error)) return false;
   if (!hot_pixels.IsValid(error)) return false;
+  if (!fixed_pattern.IsValid(error)) return false;
   if (num_threads < 0 || num_threads > 1024) {
     if (error) *error = "threads must be in [0, 1024]";
     return false;
@@ -41,6 +43,10 @@ bool HasImageFrames(const series::Manifest& m) {
   return false;
 }
 
+bool NeedsSeriesDetection(const series::Manifest& m, bool hot_pixel_map, const FixedPatternOptions& pattern) {
+  return HasImageFrames(m) && (hot_pixel_map || pattern.mode != FixedPatternMode::kNone || m.camera.dark_frame);
+}
+
 bool WriteHotPixelsCsv(const std::string& out_dir, SeriesMasks* masks) {
   if (!masks->hot_pixel_map) return false;
   masks->hot_pixels_csv = std::filesystem::absolute(out_dir + "/hot_pixels.csv").lexically_normal().string();
@@ -57,10 +63,10 @@ std::string SeriesMasksLine(const SeriesMasks& masks) {
 
 namespace {
 
-// Reads and detects one frame with `mask` (may be null); every frame-level problem becomes a
-// status, never a throw.
+// Reads one frame (the manifest's channel), subtracts the series' pattern when there is one and
+// detects it with `mask` (may be null); every frame-level problem becomes a status, never a throw.
 FrameStars DetectOne(const series::Manifest& m, const series::FrameSpec& f, const detect::DetectOptions& options,
-                     const image::PixelMask* mask) {
+                     const image::PixelMask* mask, const SeriesPattern& pattern) {
   const auto start = std::chrono::steady_clock::now();
   FrameStars pass;
   FrameDetection& r = pass.report;
@@ -79,17 +85,20 @@ FrameStars DetectOne(const series::Manifest& m, const series::FrameSpec& f, cons
       r.summary.stars = static_cast<int>(f.detections->size());
     } else {
       image::Image read;
-      if (source == series::FrameStarsSource::kImageFile) read = image::ReadImage(f.image_path);
+      if (source == series::FrameStarsSource::kImageFile)
+        read = image::ReadImage(f.image_path, image::ReadOptions{m.camera.channel});
       const image::Image& img = source == series::FrameStarsSource::kImage ? *f.image : read;
       r.summary.width_px = img.width_px();
       r.summary.height_px = img.height_px();
+      r.channels = img.MetadataText("CHANNELS").value_or("");
       if (img.width_px() != m.camera.width_px || img.height_px() != m.camera.height_px) {
         r.status = "unreadable";
         r.reason = fmt::format("{}: image is {} x {} px, the manifest's camera {} x {}", name, img.width_px(),
                                img.height_px(), m.camera.width_px, m.camera.height_px);
       } else {
-        pass.stars = source == series::FrameStarsSource::kImageFile
-                         ? detect::DetectStars(std::move(read), options, &r.summary, mask)  // masked in place
+        const bool own = source == series::FrameStarsSource::kImageFile || pattern.pattern != nullptr;
+        if (pattern.pattern) read = image::SubtractFixedPattern(img, *pattern.pattern, pattern.info.description);
+        pass.stars = own ? detect::DetectStars(std::move(read), options, &r.summary, mask)  // masked in place
                          : detect::DetectStars(img, options, &r.summary, mask);
         pass.detected = true;
         if (!r.summary.usable) {
@@ -169,12 +178,16 @@ SeriesDetection DetectSeries(const series::Manifest& m, const DetectFramesOption
   masks.given_mask_path = m.camera.bad_pixel_mask_path;
   masks.given_mask_pixels = given != nullptr ? given->count() : 0;
   masks.masked_pixels = masks.given_mask_pixels;
+  masks.channel = image::ColourChannelName(m.camera.channel);
+  // The dark frame and / or the series median frame, subtracted from every frame.
+  const SeriesPattern pattern = HasImageFrames(m) ? BuildSeriesPattern(m, options.fixed_pattern) : SeriesPattern{};
+  masks.fixed_pattern = pattern.info;
   std::vector<FrameStars>& passes = out.frames;
   passes.resize(n);
   std::vector<int> all(n);
   for (int i = 0; i < n; ++i) all[i] = i;
   // Pass 1: every frame with the given mask; each reports its single-pixel events.
-  ForEachParallel(all, threads, [&](int i) { passes[i] = DetectOne(m, m.frames[i], options.detect, given); }, progress);
+  ForEachParallel(all, threads, [&](int i) { passes[i] = DetectOne(m, m.frames[i], options.detect, given, pattern); }, progress);
   if (!options.hot_pixel_map) return out;
   masks.hot_pixel_map = true;
   std::vector<std::vector<detect::PixelXY>> candidates;
@@ -195,7 +208,7 @@ SeriesDetection DetectSeries(const series::Manifest& m, const DetectFramesOption
   masks.frames_redetected = static_cast<int>(again.size());
   ForEachParallel(again, threads, [&](int i) {
     const double first_seconds = passes[i].report.seconds;
-    passes[i] = DetectOne(m, m.frames[i], options.detect, &combined);
+    passes[i] = DetectOne(m, m.frames[i], options.detect, &combined, pattern);
     passes[i].report.seconds += first_seconds;
     passes[i].report.redetected = true;
   }, nullptr);

@@ -11,6 +11,7 @@
 #include "starcal/detect/detect.h"
 #include "starcal/detect/detect_options.h"
 #include "starcal/detect/hot_pixel_map.h"
+#include "starcal/pipeline/fixed_pattern_series.h"
 #include "starcal/pipeline/progress.h"
 #include "starcal/series/manifest.h"
 
@@ -24,6 +25,9 @@ struct DetectFramesOptions {
   // which a map pixel lies within a star's window (or that were unusable) are detected again.
   bool hot_pixel_map = true;
   detect::HotPixelMapOptions hot_pixels;
+  // The series median frame (fixed_pattern_series.h), subtracted with camera.dark_frame (always
+  // subtracted when given) from every image frame before detection.
+  FixedPatternOptions fixed_pattern;
   bool IsValid(std::string* error) const;
 };
 
@@ -38,6 +42,8 @@ struct SeriesMasks {
   long long masked_pixels = 0;          // the union of the given mask and the map
   int frames_redetected = 0;            // frames detected a second time, with the map
   std::string hot_pixels_csv;           // hot_pixels.csv written by the command ("" = none)
+  FixedPatternInfo fixed_pattern;       // what was subtracted from every frame before detection
+  std::string channel = "sum";          // camera.channel: the channel read from colour files
 };
 
 // Outcome of one frame.
@@ -50,6 +56,7 @@ struct FrameDetection {
   detect::DetectSummary summary;  // counts, background and noise (ADU) of the frame
   double seconds = 0.0;         // wall time of reading + detecting the frame (s), both passes
   bool redetected = false;      // detected again with the series hot-pixel map
+  std::string channels;         // the image's CHANNELS metadata (image/colour.h; "" for a grey file)
 };
 
 // One frame's outcome with its stars.
@@ -75,6 +82,11 @@ SeriesDetection DetectSeries(const series::Manifest& manifest, const DetectFrame
 
 // True when `manifest` has at least one frame given as an image (file or in memory).
 bool HasImageFrames(const series::Manifest& manifest);
+
+// True when the image frames of `manifest` are to be detected as a series (DetectSeries) before
+// identification: it has image frames and the hot-pixel map, the median frame or a dark frame
+// is asked for.
+bool NeedsSeriesDetection(const series::Manifest& manifest, bool hot_pixel_map, const FixedPatternOptions& pattern);
 
 // Writes <out_dir>/hot_pixels.csv (detect::HotPixelsCsvText) when the map was searched for and
 // sets masks->hot_pixels_csv to its absolute path; returns whether it was written.
