@@ -166,6 +166,35 @@ TEST_F(Cli, BadPixelMaskOfTheWrongSizeIsAOneLineError) {
   EXPECT_EQ(o.exit_code, 0) << o.err;
 }
 
+// --fixed-pattern median on fewer than 5 image frames: exit 1, one line naming the manifest and
+// the count, nothing written; a wrong camera.dark_frame size: one line naming key and file.
+TEST_F(Cli, FixedPatternMedianNeedsFiveFramesAndTheDarkFrameTheSensorSize) {
+  const fs::path out = dir_ / "out";
+  Write("a.fits", TinyFits(64, 48));
+  Write("b.fits", TinyFits(64, 48));
+  Write("c.fits", TinyFits(64, 48));
+  const std::string dark = Write("dark.fits", TinyFits(10, 12));
+  const std::string frames = R"("frames": [{"id": "a", "time_utc": "2020-01-01T00:00:00Z", "image": "a.fits"},
+      {"id": "b", "time_utc": "2020-01-01T00:00:00Z", "image": "b.fits"},
+      {"id": "c", "time_utc": "2020-01-01T00:00:00Z", "image": "c.fits"}]})";
+  const std::string camera = R"({"camera": {"width_px": 64, "height_px": 48, "pixel_pitch_um": 6.9, "channel": "red")";
+  const std::string m = Write("m.json", camera + "}, " + frames);
+  Outcome o = RunStarcal("detect " + m + " --out " + out.string() + " --fixed-pattern median");
+  EXPECT_EQ(o.exit_code, 1) << o.err;
+  EXPECT_EQ(Lines(o.err), 1) << o.err;
+  EXPECT_NE(o.err.find("m.json"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("needs at least 5 image frames, the series has 3"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(out / "detect.json"));
+  o = RunStarcal("detect " + m + " --out " + out.string() + " --fixed-pattern mean");
+  EXPECT_EQ(o.exit_code, 2) << o.err;
+  const std::string with_dark = Write("d.json", camera + R"(, "dark_frame": "dark.fits"}, )" + frames);
+  o = RunStarcal("detect " + with_dark + " --out " + out.string());
+  EXPECT_EQ(o.exit_code, 1) << o.err;
+  EXPECT_EQ(Lines(o.err), 1) << o.err;
+  EXPECT_NE(o.err.find("camera.dark_frame: '" + dark + "': dark frame is 10 x 12 px, the camera 64 x 48"),
+            std::string::npos) << o.err;
+}
+
 TEST_F(Cli, CorruptCatalogueIsAnError) {
   const fs::path out = dir_ / "out";
   Write("d.csv", "x_px,y_px,flux\n1,2,3\n");

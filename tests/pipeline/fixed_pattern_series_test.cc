@@ -9,9 +9,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 
+#include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/image/image_io.h"
+#include "starcal/pipeline/detect_frames.h"
 #include "starcal/image/fixed_pattern.h"
 #include "starcal/image/render.h"
 #include "starcal/pipeline/series_detection.h"
@@ -233,6 +237,45 @@ TEST_F(FixedPatternSeries, BandsGiveTheSameMedianAndFewFramesAreRefused) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("needs at least 5 image frames, the series has 4"), std::string::npos) << e.what();
   }
+}
+
+// Through the manifest: camera.dark_frame read from a FITS beside it, the frames from FITS;
+// detect.json records the channel and what was subtracted.
+TEST_F(FixedPatternSeries, ManifestDarkFrameAndDetectJson) {
+  const std::string dir = ::testing::TempDir() + "/fixed_pattern_manifest";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  image::Image dark(kWidth, kHeight, image::PixelFormat::kUint16);
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) dark.set(x, y, 100.0 + pattern_.at(x, y));
+  image::WriteFits16(dir + "/dark.fits", dark);
+  nlohmann::json m = {{"camera", {{"width_px", kWidth}, {"height_px", kHeight}, {"pixel_pitch_um", 6.4},
+                                  {"dark_frame", "dark.fits"}, {"channel", "green"}}},
+                      {"frames", nlohmann::json::array()}};
+  for (int f = 0; f < 5; ++f) {
+    image::WriteFits16(dir + "/f" + std::to_string(f) + ".fits", patterned_[f]);
+    m["frames"].push_back({{"id", "f" + std::to_string(f)}, {"time_utc", "2020-01-01T00:00:00Z"},
+                           {"image", "f" + std::to_string(f) + ".fits"}});
+  }
+  WriteFileAtomic(dir + "/m.json", m.dump());
+  const series::Manifest read = series::ReadManifest(dir + "/m.json");
+  SeriesMasks masks;
+  const std::vector<FrameDetection> frames = DetectFrames(read, Options(FixedPatternMode::kMedian), dir + "/out", nullptr, &masks);
+  const nlohmann::json summary = DetectionSummaryJson(frames, &masks);
+  EXPECT_EQ(summary["channel"], "green");
+  const nlohmann::json& p = summary["fixed_pattern"];
+  EXPECT_EQ(p["dark_frame"], std::filesystem::path(dir + "/dark.fits").lexically_normal().string());
+  EXPECT_EQ(p["series_median"], true);
+  EXPECT_EQ(p["median_frames"].size(), 5u);
+  EXPECT_EQ(p["subtracted"].get<std::string>().rfind("dark frame dark.fits + series median of 5 frames", 0), 0u);
+  // The median of the dark-subtracted frames: the sky level (~50 ADU), the residual pattern
+  // only the dark's rounding and the noise of a median of 5.
+  EXPECT_NEAR(p["median_level_adu"].get<double>(), 50.0, 3.0);
+  EXPECT_LT(p["median_pattern_rms_adu"].get<double>(), 8.0);
+  EXPECT_EQ(summary["frames_ok"], 5);
+  EXPECT_EQ(summary["frames"][0]["channels"], "");  // grey FITS
+  std::printf("detect.json fixed_pattern: %s\n", p.dump().c_str());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
