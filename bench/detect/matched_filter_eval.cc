@@ -27,19 +27,6 @@ using namespace starcal;
 
 namespace {
 
-image::RenderOptions ClippedCamera(uint64_t seed) {  // as tests/detect/clipped_frames_test.cc
-  image::RenderOptions o;
-  o.width_px = 640;
-  o.height_px = 640;
-  o.fwhm_px = 1.8;
-  o.read_noise_e = 150;
-  o.gain_e_per_adu = 100;
-  o.bias_adu = 0;
-  o.format = image::PixelFormat::kUint8;
-  o.seed = seed;
-  return o;
-}
-
 // Pixel-integrated Gaussian weights of FWHM `fwhm_px`, (2r + 1)^2, centred on a pixel.
 std::vector<double> Kernel(double fwhm_px, int r) {
   const double s = fwhm_px / 2.3548200450309493;
@@ -104,7 +91,7 @@ int main(int argc, char** argv) {
   int detections[3] = {}, false_det[3] = {}, noise_box[3] = {}, noise_mf[3] = {};
   double fwhm_sum = 0;
   for (int f = 0; f < frames; ++f) {
-    const image::RenderOptions camera = ClippedCamera(400 + f);
+    const image::RenderOptions camera = detect::testing::ClippedEightBitCamera(400 + f);
     std::vector<image::RenderStar> stars = detect::testing::GridStars(camera, 24.0, 0.0, 80 + f);
     std::vector<double> snr(stars.size());
     for (size_t i = 0; i < stars.size(); ++i) {

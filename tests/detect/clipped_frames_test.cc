@@ -19,21 +19,6 @@ namespace {
 
 using testing::Nearest;
 
-// 8-bit camera with the bias at 0: 1.5 DN read noise, 100 e/DN (photon noise small against
-// the read noise, as on the high-gain 8-bit star camera of the issue), no sky, FWHM 1.8 px.
-image::RenderOptions ClippedCamera(uint64_t seed) {
-  image::RenderOptions o;
-  o.width_px = 640;
-  o.height_px = 640;
-  o.fwhm_px = 1.8;
-  o.read_noise_e = 150;
-  o.gain_e_per_adu = 100;
-  o.bias_adu = 0;
-  o.format = image::PixelFormat::kUint8;
-  o.seed = seed;
-  return o;
-}
-
 double Phi(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
 
 // Fisher information about the mean of one pixel stored as clamp(round(x), 0, 255) with
@@ -111,7 +96,7 @@ TEST(ClippedFrames, EightBitBiasZeroReadNoise1p5) {
   double ratio2_30 = 0;
   int n_30 = 0;
   for (int f = 0; f < 3; ++f) {
-    const image::RenderOptions camera = ClippedCamera(400 + f);
+    const image::RenderOptions camera = testing::ClippedEightBitCamera(400 + f);
     std::vector<image::RenderStar> stars = testing::GridStars(camera, 24.0, 0.0, 80 + f);
     std::vector<double> snr(stars.size());
     for (size_t i = 0; i < stars.size(); ++i) {

@@ -61,6 +61,19 @@ std::vector<image::RenderStar> GridStars(const image::RenderOptions& o, double s
   return stars;
 }
 
+image::RenderOptions ClippedEightBitCamera(uint64_t seed) {
+  image::RenderOptions o;
+  o.width_px = 640;
+  o.height_px = 640;
+  o.fwhm_px = 1.8;
+  o.read_noise_e = 150;
+  o.gain_e_per_adu = 100;
+  o.bias_adu = 0;
+  o.format = image::PixelFormat::kUint8;
+  o.seed = seed;
+  return o;
+}
+
 image::RenderOptions NoisyCamera(int width_px, int height_px, double fwhm_px, uint64_t seed) {
   image::RenderOptions o;
   o.width_px = width_px;

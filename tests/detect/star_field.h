@@ -30,6 +30,11 @@ std::vector<image::RenderStar> GridStars(const image::RenderOptions& options, do
 // bias 100 ADU, full well 60000 e, PSF FWHM fwhm_px, noise seed `seed`.
 image::RenderOptions NoisyCamera(int width_px, int height_px, double fwhm_px, uint64_t seed);
 
+// 8-bit camera with the bias at 0 (issue 21): 640 x 640 px, 1.5 DN read noise, 100 e/DN
+// (photon noise small against the read noise, as on the high-gain 8-bit star camera of the
+// issue), no sky, FWHM 1.8 px, noise seed `seed`: most background pixels are stored as 0.
+image::RenderOptions ClippedEightBitCamera(uint64_t seed);
+
 // Index of the detection nearest to (x, y) within max_distance_px, or -1.
 int Nearest(const std::vector<Detection>& detections, double x_px, double y_px, double max_distance_px);
 

@@ -2,11 +2,10 @@
 // grey image (alpha ignored), a true colour frame as the channel sum with SATURATE.
 #include <gtest/gtest.h>
 #include <png.h>
-#include <cstdio>  // jpeglib.h needs FILE first
-#include <jpeglib.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,31 +17,43 @@
 namespace starcal::image {
 namespace {
 
-// 8-bit RGBA PNG: R = G = B = Pattern(x, y, 255), except channel G + `g_offset` at (1, 0);
-// alpha a pattern of its own (must not matter).
-void WriteRgbaPng(const std::string& path, int width, int height, int g_offset) {
+// PNG of `bits` (8 / 16), RGB or RGBA, sample c of pixel (x, y) = value(x, y, c) (c 3: alpha).
+void WritePng(const std::string& path, int bits, bool alpha, int width, int height,
+              const std::function<unsigned(int, int, int)>& value) {
   FILE* fp = std::fopen(path.c_str(), "wb");
   if (fp == nullptr) throw std::runtime_error("cannot write " + path);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png_create_info_struct(png);
   if (setjmp(png_jmpbuf(png))) throw std::runtime_error("libpng write failed");
   png_init_io(png, fp);
-  png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, width, height, bits, alpha ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
-  std::vector<uint8_t> row(width * 4);
+  const int channels = alpha ? 4 : 3, bytes = bits / 8;
+  std::vector<uint8_t> row(width * channels * bytes);
   for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      const unsigned v = testing::Pattern(x, y, 255);
-      row[4 * x] = row[4 * x + 1] = row[4 * x + 2] = static_cast<uint8_t>(v);
-      if (x == 1 && y == 0) row[4 * x + 1] = static_cast<uint8_t>(std::min(255u, v + g_offset));
-      row[4 * x + 3] = static_cast<uint8_t>((x * 37 + y * 11) % 256);
-    }
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < channels; ++c) {
+        const unsigned v = value(x, y, c);
+        uint8_t* p = &row[(x * channels + c) * bytes];
+        if (bytes == 1) p[0] = static_cast<uint8_t>(v);
+        else p[0] = static_cast<uint8_t>(v >> 8), p[1] = static_cast<uint8_t>(v & 255);  // big-endian
+      }
     png_write_row(png, row.data());
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   std::fclose(fp);
+}
+
+// 8-bit RGBA PNG: R = G = B = Pattern(x, y, 255), except channel G + `g_offset` at (1, 0);
+// alpha a pattern of its own (must not matter).
+void WriteRgbaPng(const std::string& path, int width, int height, int g_offset) {
+  WritePng(path, 8, true, width, height, [g_offset](int x, int y, int c) -> unsigned {
+    const unsigned v = testing::Pattern(x, y, 255);
+    if (c == 3) return (x * 37 + y * 11) % 256;
+    return c == 1 && x == 1 && y == 0 ? std::min(255u, v + g_offset) : v;
+  });
 }
 
 TEST(ColourFrames, GreyWrittenAsRgbaReadsAsExactEightBitGrey) {
@@ -82,64 +93,22 @@ unsigned ChannelValue(int x, int y, int c, unsigned top) {
 
 // PNG of `bits` (8 / 16), RGB or RGBA, channels from ChannelValue (all different, alpha too).
 void WriteChannelPng(const std::string& path, int bits, bool alpha, int width, int height) {
-  FILE* fp = std::fopen(path.c_str(), "wb");
-  if (fp == nullptr) throw std::runtime_error("cannot write " + path);
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png_create_info_struct(png);
-  if (setjmp(png_jmpbuf(png))) throw std::runtime_error("libpng write failed");
-  png_init_io(png, fp);
-  png_set_IHDR(png, info, width, height, bits, alpha ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  const int channels = alpha ? 4 : 3, bytes = bits / 8;
   const unsigned top = bits == 8 ? 255u : 65535u;
-  std::vector<uint8_t> row(width * channels * bytes);
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x)
-      for (int c = 0; c < channels; ++c) {
-        const unsigned v = ChannelValue(x, y, c, top);
-        uint8_t* p = &row[(x * channels + c) * bytes];
-        if (bytes == 1) p[0] = static_cast<uint8_t>(v);
-        else p[0] = static_cast<uint8_t>(v >> 8), p[1] = static_cast<uint8_t>(v & 255);  // big-endian
-      }
-    png_write_row(png, row.data());
-  }
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  std::fclose(fp);
+  WritePng(path, bits, alpha, width, height, [top](int x, int y, int c) { return ChannelValue(x, y, c, top); });
 }
 
 // RGB JPEG, quality 100, no chroma subsampling, of flat 8 x 8 blocks: block (bx, by) has
 // R = 40 + 20 bx, G = 200 - 30 by, B = 90 (exact block colours survive the DCT to +-1).
 void WriteColourJpeg(const std::string& path) {
-  FILE* fp = std::fopen(path.c_str(), "wb");
-  jpeg_compress_struct c;
-  jpeg_error_mgr err;
-  c.err = jpeg_std_error(&err);
-  jpeg_create_compress(&c);
-  jpeg_stdio_dest(&c, fp);
-  c.image_width = 32;
-  c.image_height = 24;
-  c.input_components = 3;
-  c.in_color_space = JCS_RGB;
-  jpeg_set_defaults(&c);
-  jpeg_set_quality(&c, 100, TRUE);
-  for (int i = 0; i < c.num_components; ++i) c.comp_info[i].h_samp_factor = c.comp_info[i].v_samp_factor = 1;
-  jpeg_start_compress(&c, TRUE);
-  std::vector<uint8_t> row(32 * 3);
-  while (c.next_scanline < c.image_height) {
-    const int by = static_cast<int>(c.next_scanline) / 8;
+  std::vector<uint8_t> pixels(32 * 24 * 3);
+  for (int y = 0; y < 24; ++y)
     for (int x = 0; x < 32; ++x) {
-      row[3 * x] = static_cast<uint8_t>(40 + 20 * (x / 8));
-      row[3 * x + 1] = static_cast<uint8_t>(200 - 30 * by);
-      row[3 * x + 2] = 90;
+      uint8_t* p = &pixels[(y * 32 + x) * 3];
+      p[0] = static_cast<uint8_t>(40 + 20 * (x / 8));
+      p[1] = static_cast<uint8_t>(200 - 30 * (y / 8));
+      p[2] = 90;
     }
-    JSAMPROW r = row.data();
-    jpeg_write_scanlines(&c, &r, 1);
-  }
-  jpeg_finish_compress(&c);
-  jpeg_destroy_compress(&c);
-  std::fclose(fp);
+  testing::WriteTestJpeg(path, 32, 24, pixels, 3);
 }
 
 TEST(ColourChannel, PngAndTiffGiveTheChannelAskedExactlyAlphaIgnored) {

@@ -124,7 +124,8 @@ void WriteTestPng(const std::string& path, int bits, bool rgb, int width, int he
   std::fclose(fp);
 }
 
-void WriteTestJpeg(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels) {
+void WriteTestJpeg(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels,
+                   int components) {
   FILE* fp = std::fopen(path.c_str(), "wb");
   jpeg_compress_struct c;
   jpeg_error_mgr err;
@@ -133,13 +134,14 @@ void WriteTestJpeg(const std::string& path, int width, int height, const std::ve
   jpeg_stdio_dest(&c, fp);
   c.image_width = width;
   c.image_height = height;
-  c.input_components = 1;
-  c.in_color_space = JCS_GRAYSCALE;
+  c.input_components = components;
+  c.in_color_space = components == 3 ? JCS_RGB : JCS_GRAYSCALE;
   jpeg_set_defaults(&c);
   jpeg_set_quality(&c, 100, TRUE);
+  for (int i = 0; i < c.num_components; ++i) c.comp_info[i].h_samp_factor = c.comp_info[i].v_samp_factor = 1;
   jpeg_start_compress(&c, TRUE);
   while (c.next_scanline < c.image_height) {
-    JSAMPROW row = const_cast<uint8_t*>(&pixels[c.next_scanline * width]);
+    JSAMPROW row = const_cast<uint8_t*>(&pixels[static_cast<size_t>(c.next_scanline) * width * components]);
     jpeg_write_scanlines(&c, &row, 1);
   }
   jpeg_finish_compress(&c);

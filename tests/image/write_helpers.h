@@ -23,8 +23,10 @@ void WriteTestTiff(const std::string& path, int bits, int samples, int width, in
                    int rows_per_strip, bool lzw);
 // PNG of 8/16 bits (or 1 for the unsupported case), grey or RGB.
 void WriteTestPng(const std::string& path, int bits, bool rgb, int width, int height);
-// JPEG, grey, quality 100, from the pixel values given (row-major).
-void WriteTestJpeg(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels);
+// JPEG, quality 100, from the pixel values given (row-major): grey (components 1) or RGB
+// (components 3, interleaved, written without chroma subsampling).
+void WriteTestJpeg(const std::string& path, int width, int height, const std::vector<uint8_t>& pixels,
+                   int components = 1);
 
 // Writes the first `keep_bytes` bytes of `source` to `target`.
 void TruncateCopy(const std::string& source, const std::string& target, size_t keep_bytes);

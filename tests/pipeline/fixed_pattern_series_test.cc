@@ -77,9 +77,6 @@ class FixedPatternSeries : public ::testing::Test {
         for (int x = 0; x < kWidth; ++x) patterned.set(x, y, patterned.at(x, y) + pattern_.at(x, y));
       patterned_.push_back(std::move(patterned));
     }
-    bound_snr_.resize(kFrames);
-    for (int f = 0; f < kFrames; ++f)
-      for (const auto& s : truth_[f]) bound_snr_[f].push_back(detect::testing::CramerRao(s, base).snr);
     setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
 
@@ -110,7 +107,17 @@ class FixedPatternSeries : public ::testing::Test {
     return o;
   }
 
+  // The bound SNR of every true star (tests/detect/star_field.h), computed once when first needed.
+  static void ComputeBounds() {
+    if (!bound_snr_.empty()) return;
+    const image::RenderOptions base = detect::testing::NoisyCamera(kWidth, kHeight, 2.0, 0);
+    bound_snr_.resize(kFrames);
+    for (int f = 0; f < kFrames; ++f)
+      for (const auto& s : truth_[f]) bound_snr_[f].push_back(detect::testing::CramerRao(s, base).snr);
+  }
+
   static Score Evaluate(const SeriesDetection& got, const SeriesDetection& clean) {
+    ComputeBounds();
     Score s;
     for (int f = 0; f < kFrames; ++f) {
       const std::vector<detect::Detection>& d = got.frames[f].stars;

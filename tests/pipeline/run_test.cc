@@ -103,7 +103,7 @@ TEST(PipelineRun, OptionsTheMethodCannotApplyAreRefused) {
   // The refraction estimate with a site whose refraction is applied already.
   series::Manifest m;
   m.path = "m.json";
-  m.camera = {1024, 768, 6.9, 35.0, std::nullopt, Parity::kAuto, "", nullptr};
+  m.camera = {1024, 768, 6.9, 35.0, std::nullopt, Parity::kAuto, "", nullptr, image::ColourChannel::kSum, "", nullptr};
   m.site = astrometry::Site{};
   CalibrationOptions estimate;
   estimate.refraction = RefractionMode::kEstimate;
