@@ -45,6 +45,7 @@ bool JointOptions::IsValid(std::string* error) const {
     return fail("the pixel-phase correction needs a distortion degree >= 1");
   if (min_stars_per_frame < 3) return fail("min stars per frame must be >= 3");
   if (max_iterations < 1) return fail("max iterations must be >= 1");
+  if (!(function_tolerance > 0 && function_tolerance < 1)) return fail("function tolerance must be in (0, 1)");
   if (num_threads < 1) return fail("threads must be >= 1");
   if (!held_principal_point_mm.allFinite()) return fail("held principal point must be finite");
   return refraction.IsValid(error);
@@ -68,10 +69,11 @@ CalibrationResult CalibrateJoint(const std::vector<CalibrationFrame>& frames,
   };
   lap("setup");
   // Continuation through the odd degrees >= 3 below the target (where the radial part of a
-  // lens' distortion lives): each started from the converged one below.
+  // lens' distortion lives): each started from the converged one below, with the first outlier
+  // rejection of each degree decided at the converged degree below (FitFromLower).
   if (options.degree_continuation)
-    for (int degree = 3; degree < options.distortion_degree; degree += 2) solver.Fit(degree, 0);
-  solver.Fit(options.distortion_degree, options.outlier_rounds);
+    for (int degree = 3; degree < options.distortion_degree; degree += 2) solver.FitFromLower(degree, 0);
+  solver.FitFromLower(options.distortion_degree, options.outlier_rounds);
   lap("fit");
   if (options.refraction.estimate) {
     solver.FitRefraction(options.outlier_rounds);

@@ -92,7 +92,37 @@ class JointSolver {
     }
   }
 
+  // One step of a continuation in degree: every star is eligible again, those beyond the outlier
+  // threshold at the converged solution of the current (lower) degree start rejected, then the
+  // fit at `degree` with outlier rounds (which may bring them back). Deciding the first rejection
+  // at the converged lower degree rather than after the first robust fit of the new degree with
+  // every star in it matters: on the real tetra3 frames that fit (Huber, ~7 % outliers) is pulled
+  // to a principal point ~28 px off, and a rejection decided there locks in an inlier set whose
+  // minimum stays there (docs/calibration.md, "Continuation in degree").
+  void FitFromLower(int degree, int outlier_rounds) {
+    for (auto& p : stars_) p.used = true;
+    if (solved_) RejectOutliers();
+    Fit(degree, outlier_rounds);
+  }
+
   int degree() const { return degree_; }
+
+  // The unit-weight sigma sqrt(chi2 / (residuals - parameters)) of the current solution, as
+  // Finish computes it (NaN without redundancy), without the covariance.
+  double UnitWeightSigma() const {
+    double chi2 = 0;
+    int nobs = 0;
+    for (size_t k = 0; k < stars_.size(); ++k) {
+      if (!stars_[k].used || !frame_used_[stars_[k].frame]) continue;
+      chi2 += ResidualMm(k).squaredNorm() / (stars_[k].sigma_mm * stars_[k].sigma_mm);
+      ++nobs;
+    }
+    const int ns = static_cast<int>(intrinsics_.size());
+    const int nr = refraction_active_ ? (options_.refraction.fit_b ? 4 : 3) : 0;
+    int params = 3 * ns + (degree_ > 0 ? num_free_ : 0) + nr - (options_.hold_principal_point ? 2 * ns : 0);
+    for (size_t i = 0; i < frames_.size(); ++i) params += frame_used_[i] ? 3 : 0;
+    return 2 * nobs > params ? std::sqrt(chi2 / (2 * nobs - params)) : NAN;
+  }
 
   // Switches the refraction estimate on from the options' start or a search of the sphere around
   // the current (refraction-free) solution; then refits with outlier rounds. Throws SolveError
@@ -327,13 +357,14 @@ class JointSolver {
     so.linear_solver_ordering.reset(ordering);
     so.max_num_iterations = options_.max_iterations;
     so.num_threads = options_.num_threads;
-    so.function_tolerance = 1e-7;  // relative: 1e-7 of chi2 is far below any parameter sigma
+    so.function_tolerance = options_.function_tolerance;
     so.gradient_tolerance = 1e-12;
     so.parameter_tolerance = 1e-9;
     so.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     iterations_ += static_cast<int>(summary.iterations.size());
+    solved_ = true;
     if (std::getenv("STARCAL_TRACE_SOLVER")) std::fprintf(stderr, "joint degree %d: %s\n", degree_, summary.BriefReport().c_str());
     if (!summary.IsSolutionUsable()) throw SolveError("joint fit failed: " + summary.message);
     UpdateRefracted();
@@ -389,6 +420,7 @@ class JointSolver {
   std::vector<Eigen::Vector3d> directions_;  // per star: unrefracted direction (ICRS axes)
   std::vector<Eigen::Vector3d> refracted_;   // per star: direction at the current refraction
   bool refraction_active_ = false;
+  bool solved_ = false;  // a solve has run: the current solution is a converged fit
   std::array<double, 3> zenith_ = {0, 0, 1};      // unit vector, ICRS axes
   std::array<double, 2> refraction_ab_ = {0, 0};  // A, B (rad)
 
