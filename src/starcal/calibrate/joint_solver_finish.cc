@@ -9,8 +9,8 @@ void JointSolver::Finish(CalibrationResult* result) {
   // Refraction: the zenith's two tangent axes, A and (when fitted) B.
   const int nr = refraction_active_ ? (options_.refraction.fit_b ? 4 : 3) : 0;
   const int np = 3 * ns + nc + nr;
-  const Eigen::Vector3d zen(zenith_[0], zenith_[1], zenith_[2]);
-  const Eigen::Vector3d zen_e1 = zen.unitOrthogonal(), zen_e2 = zen.cross(zen_e1);
+  const CameraColumns columns = Columns();
+  StarLinearization lin;
   const size_t nf = frames_.size();
   // Normal equations in the tangent space of each attitude, eliminated frame by frame.
   std::vector<Eigen::Matrix3d> a(nf, Eigen::Matrix3d::Zero());
@@ -25,35 +25,15 @@ void JointSolver::Finish(CalibrationResult* result) {
       ++rejected;
       continue;
     }
-    const int s = series_index_.at(frames_[p.frame].series);
-    const StarCost cost = CostFor(k, p.sigma_mm);
-    Eigen::Vector2d r;
-    Eigen::MatrixXd j;
-    cost.EvaluateTangent(quats_[p.frame].data(), intrinsics_[s].data(), coeffs_.data(), &r, &j);
+    Linearize(k, columns, &lin);
+    const Eigen::Vector2d& r = lin.r;
     Eigen::MatrixXd jp = Eigen::MatrixXd::Zero(2, np);
-    jp.middleCols(3 * s, 3) = j.middleCols(3, 3);
-    if (nc) jp.middleCols(3 * ns, nc) = j.rightCols(nc);
-    if (nr) {
-      const RefractedStarCost rc(p.measured_mm, directions_[k], p.sigma_mm,
-                                 nc ? rows_.data() + k * 2 * num_free_ : nullptr, num_free_);
-      std::vector<const double*> params = {quats_[p.frame].data(), intrinsics_[s].data()};
-      if (nc) params.push_back(coeffs_.data());
-      params.push_back(zenith_.data());
-      params.push_back(refraction_ab_.data());
-      double jz[6], jab[4], rr[2];
-      std::vector<double*> jacs(params.size(), nullptr);
-      jacs[jacs.size() - 2] = jz;
-      jacs[jacs.size() - 1] = jab;
-      rc.Evaluate(params.data(), rr, jacs.data());
-      const Eigen::Map<const Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> jzm(jz);
-      const Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>> jabm(jab);
-      const int c0 = 3 * ns + nc;
-      jp.col(c0) = jzm * zen_e1;
-      jp.col(c0 + 1) = jzm * zen_e2;
-      jp.col(c0 + 2) = jabm.col(0);
-      if (nr == 4) jp.col(c0 + 3) = jabm.col(1);
-    }
-    const Eigen::Matrix<double, 2, 3> ja = j.leftCols<3>();
+    jp.middleCols(3 * lin.series, 3) = lin.j_intrinsics;
+    if (nc)
+      jp.middleCols(3 * ns, nc) =
+          Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>>(lin.rows, 2, nc) * lin.row_scale;
+    if (nr) jp.rightCols(nr) = lin.j_refraction.leftCols(nr);
+    const Eigen::Matrix<double, 2, 3>& ja = lin.j_rotation;
     a[p.frame] += ja.transpose() * ja;
     b[p.frame] += ja.transpose() * jp;
     c += jp.transpose() * jp;

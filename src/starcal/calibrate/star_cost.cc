@@ -1,5 +1,7 @@
 #include "starcal/calibrate/internal/star_cost.h"
 
+#include <Eigen/Geometry>
+
 namespace starcal::calibrate {
 
 StarCost::StarCost(const Eigen::Vector2d& measured_mm, const Eigen::Vector3d& direction_icrs,
@@ -69,33 +71,42 @@ bool StarCost::Evaluate(double const* const* parameters, double* residuals,
   return true;
 }
 
-void StarCost::EvaluateTangent(const double* q, const double* intrinsics, const double* coeffs,
-                               Eigen::Vector2d* residual, Eigen::MatrixXd* jacobian) const {
-  const double* params[3] = {q, intrinsics, coeffs};
-  const int nc = num_free_;
-  double jc_storage[2 * 64];
-  std::vector<double> jc_dyn;
-  double* jc = jc_storage;
-  if (nc > 64) {
-    jc_dyn.resize(2 * nc);
-    jc = jc_dyn.data();
-  }
-  double ji[6];
-  double* jacs[3] = {nullptr, ji, nc ? jc : nullptr};
-  Evaluate(params, residual->data(), jacs);
-  // Small rotation theta of the camera frame: dv = theta x v = -[v]_x theta.
-  const Eigen::Quaterniond rq(q[0], q[1], q[2], q[3]);
-  const Eigen::Vector3d v = rq * direction_;
+void StarCost::LinearizeStar(const Eigen::Vector2d& measured_mm, const Eigen::Vector3d& direction_icrs,
+                             double inv_sigma_mm, const double* distortion_rows, int num_free, const double* q,
+                             const double* intrinsics, const double* coeffs, Eigen::Vector2d* residual,
+                             Eigen::Matrix<double, 2, 3>* j_rotation, Eigen::Matrix<double, 2, 3>* j_intrinsics) {
+  const Eigen::Vector3d v = Eigen::Quaterniond(q[0], q[1], q[2], q[3]) * direction_icrs;
   const double iz = 1.0 / v.z();
   const double X = v.x() * iz, Y = v.y() * iz, f = intrinsics[2];
-  Eigen::Matrix<double, 2, 3> jt;
-  // d(f X/Z)/dtheta and d(f Y/Z)/dtheta (see guided_match.cc), residual has the minus sign.
-  jt << -X * Y, 1 + X * X, -Y, -(1 + Y * Y), X * Y, X;
-  jt *= -f * inv_sigma_;
+  Eigen::Vector2d dist = Eigen::Vector2d::Zero();
+  if (distortion_rows && num_free > 0) {
+    const Eigen::Map<const Eigen::VectorXd> c(coeffs, num_free);
+    dist = Eigen::Vector2d(Eigen::Map<const Eigen::VectorXd>(distortion_rows, num_free).dot(c),
+                           Eigen::Map<const Eigen::VectorXd>(distortion_rows + num_free, num_free).dot(c)) * 1e-3;
+  }
+  (*residual)[0] = (measured_mm.x() - intrinsics[0] + dist.x() - f * X) * inv_sigma_mm;
+  (*residual)[1] = (measured_mm.y() - intrinsics[1] + dist.y() - f * Y) * inv_sigma_mm;
+  // Small rotation theta of the camera frame: dv = theta x v = -[v]_x theta, so
+  // d(f X/Z)/dtheta = f [-X Y, 1 + X^2, -Y] and d(f Y/Z)/dtheta = f [-(1 + Y^2), X Y, X]
+  // (see guided_match.cc); the residual has the minus sign.
+  *j_rotation << -X * Y, 1 + X * X, -Y, -(1 + Y * Y), X * Y, X;
+  *j_rotation *= -f * inv_sigma_mm;
+  *j_intrinsics << -inv_sigma_mm, 0, -X * inv_sigma_mm, 0, -inv_sigma_mm, -Y * inv_sigma_mm;
+}
+
+void StarCost::EvaluateTangent(const double* q, const double* intrinsics, const double* coeffs,
+                               Eigen::Vector2d* residual, Eigen::MatrixXd* jacobian) const {
+  Eigen::Matrix<double, 2, 3> jr, ji;
+  const Eigen::Quaterniond unit = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
+  const double qu[4] = {unit.w(), unit.x(), unit.y(), unit.z()};
+  Linearize(qu, intrinsics, coeffs, residual, &jr, &ji);
+  const int nc = num_free_;
   jacobian->resize(2, 6 + nc);
-  jacobian->leftCols<3>() = jt;
-  jacobian->block<2, 3>(0, 3) = Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>>(ji);
-  if (nc) jacobian->rightCols(nc) = Eigen::Map<Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>>(jc, 2, nc);
+  jacobian->leftCols<3>() = jr;
+  jacobian->block<2, 3>(0, 3) = ji;
+  if (nc)
+    jacobian->rightCols(nc) =
+        Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>>(rows_, 2, nc) * DistortionRowScale();
 }
 
 }  // namespace starcal::calibrate

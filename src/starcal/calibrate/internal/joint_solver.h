@@ -77,6 +77,8 @@ class JointSolver {
         stars_.push_back(p);
         directions_.push_back(o.direction_icrs);
       }
+    frame_first_star_.assign(frames.size() + 1, 0);
+    for (size_t i = 0; i < frames.size(); ++i) frame_first_star_[i + 1] = frame_first_star_[i] + frames[i].stars.size();
     refracted_ = directions_;
     norm_radius_mm_ = sensor.NormalisationRadiusMm();
   }
@@ -240,7 +242,7 @@ class JointSolver {
     return out;
   }
 
-  std::vector<PreparedStar> stars_;
+  std::vector<PreparedStar> stars_;  // in frame order: frame i's stars are [frame_first_star_[i], [i + 1])
   std::vector<bool> frame_used_;
   int iterations_ = 0;
   ZenithSearchResult search_;  // the zenith search, when FitRefraction ran one
@@ -289,86 +291,34 @@ class JointSolver {
     }
   }
 
-  void SolveOnce() {
-    ceres::Problem::Options popts;
-    popts.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-    popts.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(popts);
-    // Frames with too few used stars are left out.
-    std::vector<int> count(frames_.size(), 0);
-    for (const auto& p : stars_)
-      if (p.used) ++count[p.frame];
-    for (size_t i = 0; i < frames_.size(); ++i)
-      frame_used_[i] = count[i] >= options_.min_stars_per_frame;
-    auto* ordering = new ceres::ParameterBlockOrdering;
-    for (size_t k = 0; k < stars_.size(); ++k) {
-      const auto& p = stars_[k];
-      if (!p.used || !frame_used_[p.frame]) continue;
-      ceres::LossFunction* loss = nullptr;
-      if (options_.loss == "huber") loss = new ceres::HuberLoss(options_.loss_scale);
-      else if (options_.loss == "cauchy") loss = new ceres::CauchyLoss(options_.loss_scale);
-      double* q = quats_[p.frame].data();
-      double* in = intrinsics_[series_index_.at(frames_[p.frame].series)].data();
-      if (refraction_active_) {
-        auto* cost = new RefractedStarCost(p.measured_mm, directions_[k], p.sigma_mm,
-                                           degree_ > 0 ? rows_.data() + k * 2 * num_free_ : nullptr, num_free_);
-        std::vector<double*> blocks = {q, in};
-        if (degree_ > 0) blocks.push_back(coeffs_.data());
-        blocks.push_back(zenith_.data());
-        blocks.push_back(refraction_ab_.data());
-        problem.AddResidualBlock(cost, loss, blocks);
-        continue;
-      }
-      auto* cost = new StarCost(CostFor(k, p.sigma_mm));
-      if (degree_ > 0) problem.AddResidualBlock(cost, loss, q, in, coeffs_.data());
-      else problem.AddResidualBlock(cost, loss, q, in);
-    }
-    // Elimination order: the attitudes (group 0, eliminated by the Schur complement), then every
-    // other block in a group of its own, in a fixed order. Ceres orders the blocks of one group by
-    // their addresses (a std::set<double*>), and the heap places coeffs_ before or after
-    // intrinsics_ depending on earlier allocations (e.g. of the identification threads): one shared
-    // group made the reduced system's block order, and so the last digits of the solution, vary
-    // from run to run.
-    for (size_t i = 0; i < frames_.size(); ++i)
-      if (frame_used_[i] && problem.HasParameterBlock(quats_[i].data())) {
-        problem.SetManifold(quats_[i].data(), new ceres::QuaternionManifold);
-        ordering->AddElementToGroup(quats_[i].data(), 0);
-      }
-    int group = 1;
-    for (auto& in : intrinsics_)
-      if (problem.HasParameterBlock(in.data())) {
-        ordering->AddElementToGroup(in.data(), group++);
-        if (options_.hold_principal_point) problem.SetManifold(in.data(), new ceres::SubsetManifold(3, {0, 1}));
-      }
-    if (degree_ > 0 && problem.HasParameterBlock(coeffs_.data()))
-      ordering->AddElementToGroup(coeffs_.data(), group++);
-    if (refraction_active_ && problem.HasParameterBlock(zenith_.data())) {
-      problem.SetManifold(zenith_.data(), new ceres::SphereManifold<3>);
-      if (!options_.refraction.fit_b) problem.SetManifold(refraction_ab_.data(), new ceres::SubsetManifold(2, {1}));
-      ordering->AddElementToGroup(zenith_.data(), group++);
-      ordering->AddElementToGroup(refraction_ab_.data(), group++);
-    }
-    if (problem.NumResidualBlocks() == 0) {
-      delete ordering;
-      throw SolveError("no frame has enough identified stars to calibrate");
-    }
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_SCHUR;
-    so.linear_solver_ordering.reset(ordering);
-    so.max_num_iterations = options_.max_iterations;
-    so.num_threads = options_.num_threads;
-    so.function_tolerance = options_.function_tolerance;
-    so.gradient_tolerance = 1e-12;
-    so.parameter_tolerance = 1e-9;
-    so.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
-    iterations_ += static_cast<int>(summary.iterations.size());
-    solved_ = true;
-    if (std::getenv("STARCAL_TRACE_SOLVER")) std::fprintf(stderr, "joint degree %d: %s\n", degree_, summary.BriefReport().c_str());
-    if (!summary.IsSolutionUsable()) throw SolveError("joint fit failed: " + summary.message);
-    UpdateRefracted();
-  }
+  // Columns of the shared camera parameters in the solver's tangent space (joint_solver_solve.cc):
+  // per series [u0, v0, f] (3 each), the free coefficients (nc: distortion, then pixel phase),
+  // then, with refraction, the zenith's two tangent axes e1, e2, A and (when fitted) B (nr).
+  struct CameraColumns {
+    int ns = 0, nc = 0, nr = 0, np = 0;
+    Eigen::Vector3d zenith_e1 = Eigen::Vector3d::UnitX(), zenith_e2 = Eigen::Vector3d::UnitY();
+    int coeffs() const { return 3 * ns; }
+    int refraction() const { return 3 * ns + nc; }
+  };
+  CameraColumns Columns() const;
+
+  // Star k linearised at the current solution, whitened: residual r, its Jacobian with respect
+  // to a small rotation of its frame's camera (2 x 3), to its series' [u0, v0, f] (2 x 3), to
+  // the coefficients (the constant rows, 2 x nc row-major, times row_scale) and to the
+  // refraction columns (first nr columns of j_refraction).
+  struct StarLinearization {
+    Eigen::Vector2d r;
+    Eigen::Matrix<double, 2, 3> j_rotation, j_intrinsics;
+    Eigen::Matrix<double, 2, 4> j_refraction = Eigen::Matrix<double, 2, 4>::Zero();
+    const double* rows = nullptr;
+    double row_scale = 0;
+    int series = 0;
+  };
+  void Linearize(size_t k, const CameraColumns& columns, StarLinearization* out) const;
+
+  // One robust least-squares solve of the current problem (joint_solver_solve.cc): a
+  // Levenberg-Marquardt on the reduced camera system, the attitudes eliminated frame by frame.
+  void SolveOnce();
 
   // The refracted direction of every star at the current refraction estimate.
   void UpdateRefracted() {
@@ -403,6 +353,7 @@ class JointSolver {
   }
 
   const std::vector<CalibrationFrame>& frames_;
+  std::vector<size_t> frame_first_star_;  // per frame, and one past the last
   camera::SensorGeometry sensor_;
   JointOptions options_;
   std::map<std::string, int> series_index_;

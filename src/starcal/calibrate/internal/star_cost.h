@@ -48,6 +48,23 @@ class StarCost : public ceres::CostFunction {
   void EvaluateTangent(const double* q, const double* intrinsics, const double* coeffs,
                        Eigen::Vector2d* residual, Eigen::MatrixXd* jacobian) const;
 
+  // Residual and Jacobians as the joint solver uses them, without allocation: j_rotation (2 x 3)
+  // with respect to a small rotation theta of the camera frame (as EvaluateTangent),
+  // j_intrinsics (2 x 3) with respect to [u0, v0, f]; the distortion Jacobian is the constant
+  // distortion rows (2 x num_free, row-major) times DistortionRowScale(). q must be unit.
+  void Linearize(const double* q, const double* intrinsics, const double* coeffs, Eigen::Vector2d* residual,
+                 Eigen::Matrix<double, 2, 3>* j_rotation, Eigen::Matrix<double, 2, 3>* j_intrinsics) const {
+    LinearizeStar(measured_mm_, direction_, inv_sigma_, rows_, num_free_, q, intrinsics, coeffs, residual, j_rotation,
+                  j_intrinsics);
+  }
+  // The same from a star's data, without a StarCost (no allocation: the joint solver's loop).
+  static void LinearizeStar(const Eigen::Vector2d& measured_mm, const Eigen::Vector3d& direction_icrs,
+                            double inv_sigma_mm, const double* distortion_rows, int num_free, const double* q,
+                            const double* intrinsics, const double* coeffs, Eigen::Vector2d* residual,
+                            Eigen::Matrix<double, 2, 3>* j_rotation, Eigen::Matrix<double, 2, 3>* j_intrinsics);
+  // dr/dc = rows * DistortionRowScale() (G is in um, r in mm / sigma).
+  double DistortionRowScale() const { return 1e-3 * inv_sigma_; }
+
   // Distortion (mm) at the measured position for coefficients c.
   Eigen::Vector2d DistortionMm(const double* coeffs) const;
 
