@@ -9,14 +9,17 @@ void JointSolver::Finish(CalibrationResult* result) {
   // Refraction: the zenith's two tangent axes, A and (when fitted) B.
   const int nr = refraction_active_ ? (options_.refraction.fit_b ? 4 : 3) : 0;
   const int np = 3 * ns + nc + nr;
-  const CameraColumns columns = Columns();
-  StarLinearization lin;
   const size_t nf = frames_.size();
-  // Normal equations in the tangent space of each attitude, eliminated frame by frame.
-  std::vector<Eigen::Matrix3d> a(nf, Eigen::Matrix3d::Zero());
-  std::vector<Eigen::MatrixXd> b(nf, Eigen::MatrixXd::Zero(3, np));
-  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(np, np);
-  double chi2 = 0, ss_mm2 = 0;
+  // Normal equations in the tangent space of each attitude (unit weights), eliminated frame by
+  // frame below.
+  NormalEquations ne;
+  Accumulate(0, 1.0, UsedFeatureGram(), &ne);
+  std::vector<Eigen::Matrix3d>& a = ne.a;
+  const Eigen::MatrixXd& c = ne.c;
+  std::vector<Eigen::MatrixXd> b(nf);
+  for (size_t i = 0; i < nf; ++i) b[i] = ne.b.middleRows<3>(3 * i);
+  const double chi2 = 2.0 * ne.cost;
+  double ss_mm2 = 0;
   int nobs = 0, rejected = 0;
   for (size_t k = 0; k < stars_.size(); ++k) {
     const auto& p = stars_[k];
@@ -25,20 +28,7 @@ void JointSolver::Finish(CalibrationResult* result) {
       ++rejected;
       continue;
     }
-    Linearize(k, columns, &lin);
-    const Eigen::Vector2d& r = lin.r;
-    Eigen::MatrixXd jp = Eigen::MatrixXd::Zero(2, np);
-    jp.middleCols(3 * lin.series, 3) = lin.j_intrinsics;
-    if (nc)
-      jp.middleCols(3 * ns, nc) =
-          Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>>(lin.rows, 2, nc) * lin.row_scale;
-    if (nr) jp.rightCols(nr) = lin.j_refraction.leftCols(nr);
-    const Eigen::Matrix<double, 2, 3>& ja = lin.j_rotation;
-    a[p.frame] += ja.transpose() * ja;
-    b[p.frame] += ja.transpose() * jp;
-    c += jp.transpose() * jp;
-    chi2 += r.squaredNorm();
-    ss_mm2 += (r * p.sigma_mm).squaredNorm();
+    ss_mm2 += ResidualMm(k).squaredNorm();
     ++nobs;
   }
   // A held principal point: no information and no variance (its rows decoupled below).
@@ -172,7 +162,7 @@ void JointSolver::Finish(CalibrationResult* result) {
     if (frame_used_[p.frame]) {
       st.residual_um = ResidualMm(k) * 1e3;
       const camera::CameraModel& cam = cameras[series_index_.at(frames_[p.frame].series)];
-      const Eigen::Vector3d v = result->frames[p.frame].cam_from_icrs * refracted_[k];
+      const Eigen::Vector3d v = result->frames[p.frame].cam_from_icrs * Direction(k);
       if (auto px = cam.PixelFromDirection(v)) st.predicted_px = *px;
     }
     if (st.used) sigma_ss += p.sigma_mm * p.sigma_mm;

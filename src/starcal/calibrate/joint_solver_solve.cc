@@ -20,10 +20,13 @@
 // options.max_iterations.
 //
 // Why not Ceres here (Ceres still solves the frame fits): memory per star is what the star
-// needs (no Jacobian is stored: per frame only A_i, B_i, g_i), and the coefficient part of
-// J_p is a constant of the star (star_cost.h), so sum w J_c^T J_c is the Gram matrix of the
-// used stars' rows, computed once per solve, plus (w - 1) J_c^T J_c for the few stars the loss
-// down-weights; Ceres' Schur eliminator re-multiplied those rows every iteration (issue 18).
+// needs (no Jacobian and no distortion rows are stored: per frame only A_i, B_i, g_i), and the
+// coefficient part of J_p is a constant linear map of the star's features (its monomials and
+// phase basis, SetDegree): J_c = s (f_x^T Px; f_y^T Py). So every coefficient product is summed
+// in the smaller feature space and mapped once (sum w J_c^T J_c = Px^T (sum w s^2 f_x f_x^T) Px
+// + the same for y), and the unit-weight part of that sum is the Gram matrix of the used stars'
+// features, computed once per solve, plus (w - 1) terms for the few stars the loss down-weights;
+// Ceres' Schur eliminator re-multiplied the full rows every iteration (issue 18).
 // The per-frame sums run over fixed chunks of frames, added in chunk order: the result does
 // not depend on the thread count.
 #include <Eigen/Cholesky>
@@ -46,7 +49,6 @@ constexpr double kMinRelativeDecrease = 1e-3;
 constexpr double kParameterTolerance = 1e-9;
 constexpr double kMinDiagonal = 1e-6, kMaxDiagonal = 1e32;
 
-using RowsMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
 // rho(s) and rho'(s) of the loss named in JointOptions (Ceres' HuberLoss / CauchyLoss).
 struct Loss {
@@ -101,23 +103,19 @@ JointSolver::CameraColumns JointSolver::Columns() const {
 
 void JointSolver::Linearize(size_t k, const CameraColumns& columns, StarLinearization* out) const {
   const auto& p = stars_[k];
-  out->series = series_index_.at(frames_[p.frame].series);
-  out->rows = degree_ > 0 ? rows_.data() + k * 2 * num_free_ : nullptr;
+  out->series = series_of_frame_[p.frame];
   out->row_scale = 1e-3 / p.sigma_mm;  // StarCost::DistortionRowScale
-  StarCost::LinearizeStar(p.measured_mm, refracted_[k], 1.0 / p.sigma_mm, out->rows, num_free_,
-                          quats_[p.frame].data(), intrinsics_[out->series].data(), coeffs_.data(), &out->r,
+  StarCost::LinearizeStar(p.measured_mm, Direction(k), 1.0 / p.sigma_mm, quats_[p.frame].data(),
+                          intrinsics_[out->series].data(), DistortionMm(k, out->fx, out->fy), &out->r,
                           &out->j_rotation, &out->j_intrinsics);
   if (!columns.nr) return;
-  const RefractedStarCost rc(p.measured_mm, directions_[k], p.sigma_mm, columns.nc ? out->rows : nullptr, num_free_);
-  std::vector<const double*> params = {quats_[p.frame].data(), intrinsics_[out->series].data()};
-  if (columns.nc) params.push_back(coeffs_.data());
-  params.push_back(zenith_.data());
-  params.push_back(refraction_ab_.data());
+  // The refraction Jacobians do not involve the distortion: the cost without its block.
+  const RefractedStarCost rc(p.measured_mm, directions_[k], p.sigma_mm, nullptr, 0);
+  const double* params[4] = {quats_[p.frame].data(), intrinsics_[out->series].data(), zenith_.data(),
+                             refraction_ab_.data()};
   double jz[6], jab[4], rr[2];
-  std::vector<double*> jacs(params.size(), nullptr);
-  jacs[jacs.size() - 2] = jz;
-  jacs[jacs.size() - 1] = jab;
-  rc.Evaluate(params.data(), rr, jacs.data());
+  double* jacs[4] = {nullptr, nullptr, jz, jab};
+  rc.Evaluate(params, rr, jacs);
   const Eigen::Map<const Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> jzm(jz);
   const Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>> jabm(jab);
   out->j_refraction.col(0) = jzm * columns.zenith_e1;
@@ -128,16 +126,6 @@ void JointSolver::Linearize(size_t k, const CameraColumns& columns, StarLineariz
 
 namespace {
 
-// The normal equations of the current solution (see the top of this file).
-struct NormalEquations {
-  std::vector<Eigen::Matrix3d> a;  // per frame
-  Eigen::MatrixXd b;               // 3 nf x P, frame i in rows 3 i .. 3 i + 2
-  Eigen::VectorXd g_frame;         // 3 nf
-  Eigen::MatrixXd c;               // P x P
-  Eigen::VectorXd g;               // P
-  double cost = 0;                 // 1/2 sum rho
-};
-
 // The state the solver changes, saved to try a step.
 struct SolverState {
   std::vector<std::array<double, 4>> quats;
@@ -147,7 +135,191 @@ struct SolverState {
   std::array<double, 2> refraction_ab;
 };
 
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 }  // namespace
+
+JointSolver::FeatureGram JointSolver::UsedFeatureGram() const {
+  const int nfeat = degree_ > 0 ? num_terms_ + num_harmonics_ : 0;
+  FeatureGram gram{Eigen::MatrixXd::Zero(nfeat, nfeat), Eigen::MatrixXd::Zero(nfeat, nfeat)};
+  if (!nfeat) return gram;
+  const size_t nf = frames_.size();
+  const int chunks = static_cast<int>((nf + kFramesPerChunk - 1) / kFramesPerChunk);
+  std::vector<FeatureGram> part(chunks);
+  ForEachChunk(chunks, options_.num_threads, [&](int ch) {
+    part[ch] = {Eigen::MatrixXd::Zero(nfeat, nfeat), Eigen::MatrixXd::Zero(nfeat, nfeat)};
+    RowMajorMatrix fx, fy;
+    for (size_t i = ch * kFramesPerChunk; i < std::min(nf, size_t(ch + 1) * kFramesPerChunk); ++i) {
+      if (!frame_used_[i]) continue;
+      const size_t k0 = frame_first_star_[i], n = frame_first_star_[i + 1] - k0;
+      fx.setZero(n, nfeat);
+      fy.setZero(n, nfeat);
+      for (size_t j = 0; j < n; ++j) {
+        if (!stars_[k0 + j].used) continue;
+        StarFeatures(k0 + j, fx.row(j).data(), fy.row(j).data());
+        const double s = 1e-3 / stars_[k0 + j].sigma_mm;
+        fx.row(j) *= s;
+        fy.row(j) *= s;
+      }
+      part[ch].x.selfadjointView<Eigen::Lower>().rankUpdate(fx.transpose());
+      part[ch].y.selfadjointView<Eigen::Lower>().rankUpdate(fy.transpose());
+    }
+  });
+  for (const auto& p : part) {
+    gram.x += p.x;
+    gram.y += p.y;
+  }
+  for (Eigen::MatrixXd* m : {&gram.x, &gram.y}) {
+    const Eigen::MatrixXd lower = *m;
+    m->triangularView<Eigen::StrictlyUpper>() = lower.transpose();
+  }
+  return gram;
+}
+
+void JointSolver::Accumulate(int loss_kind, double loss_scale, const FeatureGram& gram, NormalEquations* ne) const {
+  Loss loss;
+  loss.kind = loss_kind;
+  loss.b = loss_scale * loss_scale;
+  RefreshMappedCoefficients();
+  const CameraColumns cols = Columns();
+  const int np = cols.np, nc = cols.nc, nr = cols.nr, co = cols.coeffs(), ro = cols.refraction();
+  const int nfeat = nc ? num_terms_ + num_harmonics_ : 0;
+  const size_t nf = frames_.size();
+  const int chunks = static_cast<int>((nf + kFramesPerChunk - 1) / kFramesPerChunk);
+  ne->a.assign(nf, Eigen::Matrix3d::Zero());
+  ne->b.setZero(3 * nf, np);
+  ne->g_frame.setZero(3 * nf);
+  // Per chunk: C and g without the coefficient products, and those in feature space: the
+  // (w - 1) s^2 f f^T corrections, sum w s f r and sum w s f j_refraction (x and y).
+  struct Part {
+    Eigen::MatrixXd c, corr_x, corr_y, fr_x, fr_y;
+    Eigen::VectorXd g, fg_x, fg_y;
+    double cost = 0;
+  };
+  std::vector<Part> parts(chunks);
+  ForEachChunk(chunks, options_.num_threads, [&](int ch) {
+    Part& P = parts[ch];
+    P.c.setZero(np, np);
+    P.g.setZero(np);
+    P.corr_x.setZero(nfeat, nfeat);
+    P.corr_y.setZero(nfeat, nfeat);
+    P.fr_x.setZero(nfeat, nr);
+    P.fr_y.setZero(nfeat, nr);
+    P.fg_x.setZero(nfeat);
+    P.fg_y.setZero(nfeat);
+    StarLinearization L;
+    // Per residual row of a frame (2 j: x, 2 j + 1: y): rotation and intrinsics Jacobians,
+    // residual and weight (0 for unused stars); per star its features and w s.
+    Eigen::Matrix<double, Eigen::Dynamic, 3> jt, ji, wjt, wji;
+    Eigen::Matrix<double, Eigen::Dynamic, 3> tx, ty, ix, iy;  // w s times the x / y rows
+    Eigen::VectorXd r, w, rx, ry;                             // rx, ry: w s r of the x / y rows
+    RowMajorMatrix fx, fy;
+    for (size_t i = ch * kFramesPerChunk; i < std::min(nf, size_t(ch + 1) * kFramesPerChunk); ++i) {
+      if (!frame_used_[i]) continue;
+      const size_t k0 = frame_first_star_[i], n = frame_first_star_[i + 1] - k0;
+      const int s3 = 3 * series_of_frame_[i];
+      jt.setZero(2 * n, 3);
+      ji.setZero(2 * n, 3);
+      r.setZero(2 * n);
+      w.setZero(2 * n);
+      if (nc) {
+        tx.setZero(n, 3);
+        ty.setZero(n, 3);
+        ix.setZero(n, 3);
+        iy.setZero(n, 3);
+        rx.setZero(n);
+        ry.setZero(n);
+        fx.setZero(n, nfeat);
+        fy.setZero(n, nfeat);
+      }
+      auto b = ne->b.middleRows<3>(3 * i);
+      for (size_t j = 0; j < n; ++j) {
+        const size_t k = k0 + j;
+        if (!stars_[k].used) continue;
+        Linearize(k, cols, &L);
+        double rho, wk;
+        loss.Eval(L.r.squaredNorm(), &rho, &wk);
+        P.cost += 0.5 * rho;
+        jt.middleRows<2>(2 * j) = L.j_rotation;
+        ji.middleRows<2>(2 * j) = L.j_intrinsics;
+        r.segment<2>(2 * j) = L.r;
+        w.segment<2>(2 * j).setConstant(wk);
+        if (nc) {
+          const double ws = wk * L.row_scale;
+          const Eigen::Map<const Eigen::RowVectorXd> fxk(L.fx, nfeat), fyk(L.fy, nfeat);
+          fx.row(j) = fxk;
+          fy.row(j) = fyk;
+          tx.row(j) = ws * L.j_rotation.row(0);
+          ty.row(j) = ws * L.j_rotation.row(1);
+          ix.row(j) = ws * L.j_intrinsics.row(0);
+          iy.row(j) = ws * L.j_intrinsics.row(1);
+          rx[j] = ws * L.r[0];
+          ry[j] = ws * L.r[1];
+          if (wk != 1.0) {
+            const double cw = (wk - 1.0) * L.row_scale * L.row_scale;
+            P.corr_x.noalias() += cw * fxk.transpose() * fxk;
+            P.corr_y.noalias() += cw * fyk.transpose() * fyk;
+          }
+          if (nr) {
+            P.fr_x.noalias() += ws * fxk.transpose() * L.j_refraction.row(0).head(nr);
+            P.fr_y.noalias() += ws * fyk.transpose() * L.j_refraction.row(1).head(nr);
+          }
+        }
+        if (nr) {
+          const auto jr = L.j_refraction.leftCols(nr);
+          b.middleCols(ro, nr).noalias() += wk * L.j_rotation.transpose() * jr;
+          P.c.block(s3, ro, 3, nr).noalias() += wk * L.j_intrinsics.transpose() * jr;
+          P.c.block(ro, ro, nr, nr).noalias() += wk * jr.transpose() * jr;
+          P.g.segment(ro, nr).noalias() += jr.transpose() * (wk * L.r);
+        }
+      }
+      wjt = w.asDiagonal() * jt;
+      wji = w.asDiagonal() * ji;
+      ne->a[i].noalias() = wjt.transpose() * jt;
+      ne->g_frame.segment<3>(3 * i).noalias() = wjt.transpose() * r;
+      b.middleCols<3>(s3).noalias() = wjt.transpose() * ji;
+      P.c.block<3, 3>(s3, s3).noalias() += wji.transpose() * ji;
+      P.g.segment<3>(s3).noalias() += wji.transpose() * r;
+      if (nc) {
+        b.middleCols(co, nc).noalias() =
+            (tx.transpose() * fx) * feature_map_x_ + (ty.transpose() * fy) * feature_map_y_;
+        P.c.block(s3, co, 3, nc).noalias() +=
+            (ix.transpose() * fx) * feature_map_x_ + (iy.transpose() * fy) * feature_map_y_;
+        P.fg_x.noalias() += fx.transpose() * rx;
+        P.fg_y.noalias() += fy.transpose() * ry;
+      }
+    }
+  });
+  ne->c.setZero(np, np);
+  ne->g.setZero(np);
+  ne->cost = 0;
+  Eigen::MatrixXd feat_x = gram.x, feat_y = gram.y, fr_x = Eigen::MatrixXd::Zero(nfeat, nr),
+                  fr_y = Eigen::MatrixXd::Zero(nfeat, nr);
+  Eigen::VectorXd fg_x = Eigen::VectorXd::Zero(nfeat), fg_y = Eigen::VectorXd::Zero(nfeat);
+  for (const Part& P : parts) {
+    ne->c += P.c;
+    ne->g += P.g;
+    ne->cost += P.cost;
+    if (nc) {
+      feat_x += P.corr_x;
+      feat_y += P.corr_y;
+      fg_x += P.fg_x;
+      fg_y += P.fg_y;
+      fr_x += P.fr_x;
+      fr_y += P.fr_y;
+    }
+  }
+  if (nc) {
+    ne->c.block(co, co, nc, nc).noalias() = feature_map_x_.transpose() * feat_x * feature_map_x_ +
+                                            feature_map_y_.transpose() * feat_y * feature_map_y_;
+    ne->g.segment(co, nc).noalias() = feature_map_x_.transpose() * fg_x + feature_map_y_.transpose() * fg_y;
+    if (nr)
+      ne->c.block(co, ro, nc, nr).noalias() = feature_map_x_.transpose() * fr_x + feature_map_y_.transpose() * fr_y;
+  }
+  // Only the upper blocks were summed (the diagonal blocks are whole): mirror them.
+  const Eigen::MatrixXd upper = ne->c;
+  ne->c.triangularView<Eigen::StrictlyLower>() = upper.transpose();
+}
 
 void JointSolver::SolveOnce() {
   // Frames with too few used stars are left out.
@@ -165,120 +337,13 @@ void JointSolver::SolveOnce() {
     const Eigen::Quaterniond u = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
     q = {u.w(), u.x(), u.y(), u.z()};
   }
-  Loss loss;
-  loss.kind = options_.loss == "huber" ? 1 : options_.loss == "cauchy" ? 2 : 0;
-  loss.b = options_.loss_scale * options_.loss_scale;
-  const int chunks = static_cast<int>((nf + kFramesPerChunk - 1) / kFramesPerChunk);
-  const int threads = options_.num_threads;
+  const int loss_kind = options_.loss == "huber" ? 1 : options_.loss == "cauchy" ? 2 : 0;
   CameraColumns cols = Columns();
   const int np = cols.np, nc = cols.nc, nr = cols.nr, co = cols.coeffs(), ro = cols.refraction();
-  auto used = [&](size_t k) { return stars_[k].used && frame_used_[stars_[k].frame]; };
-
-  // Gram matrix of the used stars' coefficient rows: sum_k s_k^2 R_k^T R_k.
-  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(nc, nc);
-  if (nc) {
-    std::vector<Eigen::MatrixXd> part(chunks, Eigen::MatrixXd::Zero(nc, nc));
-    ForEachChunk(chunks, threads, [&](int ch) {
-      Eigen::MatrixXd scaled;
-      for (size_t i = ch * kFramesPerChunk; i < std::min(nf, size_t(ch + 1) * kFramesPerChunk); ++i) {
-        if (!frame_used_[i]) continue;
-        const size_t k0 = frame_first_star_[i], n = frame_first_star_[i + 1] - k0;
-        if (!n) continue;
-        scaled = RowsMap(rows_.data() + k0 * 2 * num_free_, 2 * n, nc);
-        for (size_t j = 0; j < n; ++j) {
-          const double s = used(k0 + j) ? 1e-3 / stars_[k0 + j].sigma_mm : 0.0;
-          scaled.row(2 * j) *= s;
-          scaled.row(2 * j + 1) *= s;
-        }
-        part[ch].selfadjointView<Eigen::Lower>().rankUpdate(scaled.transpose());
-      }
-    });
-    for (const auto& m : part) gram += m;
-    const Eigen::MatrixXd lower = gram;
-    gram.triangularView<Eigen::StrictlyUpper>() = lower.transpose();
-  }
-
-  // Linearises every used star at the current solution into *ne.
+  const FeatureGram gram = UsedFeatureGram();
   auto linearize = [&](NormalEquations* ne) {
+    Accumulate(loss_kind, options_.loss_scale, gram, ne);
     cols = Columns();
-    ne->a.assign(nf, Eigen::Matrix3d::Zero());
-    ne->b.setZero(3 * nf, np);
-    ne->g_frame.setZero(3 * nf);
-    std::vector<Eigen::MatrixXd> c_part(chunks);
-    std::vector<Eigen::VectorXd> g_part(chunks);
-    std::vector<double> cost_part(chunks, 0.0);
-    ForEachChunk(chunks, threads, [&](int ch) {
-      Eigen::MatrixXd& c = c_part[ch];
-      Eigen::VectorXd& g = g_part[ch];
-      c.setZero(np, np);
-      g.setZero(np);
-      StarLinearization L;
-      // Per residual row of a frame: rotation and intrinsics Jacobians, residual, weight w and
-      // the coefficient rows' scale s (0 for unused stars).
-      Eigen::Matrix<double, Eigen::Dynamic, 3> jt, ji, wjt, wji;
-      Eigen::VectorXd r, w, ws;
-      for (size_t i = ch * kFramesPerChunk; i < std::min(nf, size_t(ch + 1) * kFramesPerChunk); ++i) {
-        if (!frame_used_[i]) continue;
-        const size_t k0 = frame_first_star_[i], n = frame_first_star_[i + 1] - k0;
-        const int s3 = 3 * series_index_.at(frames_[i].series);
-        jt.setZero(2 * n, 3);
-        ji.setZero(2 * n, 3);
-        r.setZero(2 * n);
-        w.setZero(2 * n);
-        ws.setZero(2 * n);
-        auto b = ne->b.middleRows<3>(3 * i);
-        for (size_t j = 0; j < n; ++j) {
-          const size_t k = k0 + j;
-          if (!stars_[k].used) continue;
-          Linearize(k, cols, &L);
-          double rho, wk;
-          loss.Eval(L.r.squaredNorm(), &rho, &wk);
-          cost_part[ch] += 0.5 * rho;
-          jt.middleRows<2>(2 * j) = L.j_rotation;
-          ji.middleRows<2>(2 * j) = L.j_intrinsics;
-          r.segment<2>(2 * j) = L.r;
-          w.segment<2>(2 * j).setConstant(wk);
-          ws.segment<2>(2 * j).setConstant(wk * L.row_scale);
-          if (nc && wk != 1.0) {
-            const Eigen::Matrix<double, 2, Eigen::Dynamic> jc = RowsMap(L.rows, 2, nc) * L.row_scale;
-            c.block(co, co, nc, nc).noalias() += (wk - 1.0) * jc.transpose() * jc;
-          }
-          if (nr) {
-            const auto jr = L.j_refraction.leftCols(nr);
-            b.middleCols(ro, nr).noalias() += wk * L.j_rotation.transpose() * jr;
-            c.block(s3, ro, 3, nr).noalias() += wk * L.j_intrinsics.transpose() * jr;
-            if (nc) c.block(co, ro, nc, nr).noalias() += (wk * L.row_scale) * RowsMap(L.rows, 2, nc).transpose() * jr;
-            c.block(ro, ro, nr, nr).noalias() += wk * jr.transpose() * jr;
-            g.segment(ro, nr).noalias() += jr.transpose() * (wk * L.r);
-          }
-        }
-        wjt = w.asDiagonal() * jt;
-        wji = w.asDiagonal() * ji;
-        ne->a[i].noalias() = wjt.transpose() * jt;
-        ne->g_frame.segment<3>(3 * i).noalias() = wjt.transpose() * r;
-        b.middleCols<3>(s3).noalias() = wjt.transpose() * ji;
-        c.block<3, 3>(s3, s3).noalias() += wji.transpose() * ji;
-        g.segment<3>(s3).noalias() += wji.transpose() * r;
-        if (nc) {
-          const RowsMap rows(rows_.data() + k0 * 2 * num_free_, 2 * n, nc);
-          b.middleCols(co, nc).noalias() = (ws.asDiagonal() * jt).transpose() * rows;
-          c.block(s3, co, 3, nc).noalias() += (ws.asDiagonal() * ji).transpose() * rows;
-          g.segment(co, nc).noalias() += rows.transpose() * ws.cwiseProduct(r);
-        }
-      }
-    });
-    ne->c.setZero(np, np);
-    ne->g.setZero(np);
-    ne->cost = 0;
-    for (int ch = 0; ch < chunks; ++ch) {
-      ne->c += c_part[ch];
-      ne->g += g_part[ch];
-      ne->cost += cost_part[ch];
-    }
-    if (nc) ne->c.block(co, co, nc, nc) += gram;
-    // Only the upper blocks were summed (the diagonal blocks are whole): mirror them.
-    const Eigen::MatrixXd upper = ne->c;
-    ne->c.triangularView<Eigen::StrictlyLower>() = upper.transpose();
   };
 
   // Columns the data do not reach (a held principal point, a series without a used frame).

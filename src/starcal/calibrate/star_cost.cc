@@ -72,18 +72,12 @@ bool StarCost::Evaluate(double const* const* parameters, double* residuals,
 }
 
 void StarCost::LinearizeStar(const Eigen::Vector2d& measured_mm, const Eigen::Vector3d& direction_icrs,
-                             double inv_sigma_mm, const double* distortion_rows, int num_free, const double* q,
-                             const double* intrinsics, const double* coeffs, Eigen::Vector2d* residual,
+                             double inv_sigma_mm, const double* q, const double* intrinsics,
+                             const Eigen::Vector2d& dist, Eigen::Vector2d* residual,
                              Eigen::Matrix<double, 2, 3>* j_rotation, Eigen::Matrix<double, 2, 3>* j_intrinsics) {
   const Eigen::Vector3d v = Eigen::Quaterniond(q[0], q[1], q[2], q[3]) * direction_icrs;
   const double iz = 1.0 / v.z();
   const double X = v.x() * iz, Y = v.y() * iz, f = intrinsics[2];
-  Eigen::Vector2d dist = Eigen::Vector2d::Zero();
-  if (distortion_rows && num_free > 0) {
-    const Eigen::Map<const Eigen::VectorXd> c(coeffs, num_free);
-    dist = Eigen::Vector2d(Eigen::Map<const Eigen::VectorXd>(distortion_rows, num_free).dot(c),
-                           Eigen::Map<const Eigen::VectorXd>(distortion_rows + num_free, num_free).dot(c)) * 1e-3;
-  }
   (*residual)[0] = (measured_mm.x() - intrinsics[0] + dist.x() - f * X) * inv_sigma_mm;
   (*residual)[1] = (measured_mm.y() - intrinsics[1] + dist.y() - f * Y) * inv_sigma_mm;
   // Small rotation theta of the camera frame: dv = theta x v = -[v]_x theta, so

@@ -163,6 +163,9 @@ PredictedAccuracy PredictAccuracy(const std::vector<calibrate::CalibrationFrame>
   jo.loss = "none";
   jo.outlier_rounds = 0;
   jo.max_iterations = 1;  // started at the truth: nothing to solve, the covariance is evaluated there
+  // No continuation: its steps start with an outlier rejection, which on exact centroids would
+  // judge residuals of ~1e-12 sigma by their rounding noise and drop stars at random.
+  jo.degree_continuation = false;
   calibrate::CalibrationResult r = calibrate::CalibrateJoint(used, nominal.sensor, nominal.focal_length_mm, jo);
   const auto& s0 = r.series.front();
   a.principal_point_sigma_um = Eigen::Vector2d(s0.sigma_u_mm, s0.sigma_v_mm) * 1e3;

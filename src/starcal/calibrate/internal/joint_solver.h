@@ -45,6 +45,10 @@ struct PreparedStar {
 
 class JointSolver {
  public:
+  static constexpr int kMaxHarmonics = 8;                                           // JointOptions::IsValid
+  static constexpr int kMaxFeatures =
+      (camera::PolynomialDistortion::kMaxDegree + 1) * (camera::PolynomialDistortion::kMaxDegree + 2) / 2 + kMaxHarmonics;
+
   JointSolver(const std::vector<CalibrationFrame>& frames, const camera::SensorGeometry& sensor,
               double f0, const JointOptions& options)
       : frames_(frames), sensor_(sensor), options_(options) {
@@ -79,7 +83,7 @@ class JointSolver {
       }
     frame_first_star_.assign(frames.size() + 1, 0);
     for (size_t i = 0; i < frames.size(); ++i) frame_first_star_[i + 1] = frame_first_star_[i] + frames[i].stars.size();
-    refracted_ = directions_;
+    for (const auto& fr : frames) series_of_frame_.push_back(series_index_.at(fr.series));
     norm_radius_mm_ = sensor.NormalisationRadiusMm();
   }
 
@@ -172,11 +176,12 @@ class JointSolver {
   // Unwhitened residual (mm) of star k at the current solution.
   Eigen::Vector2d ResidualMm(size_t k) const {
     const auto& p = stars_[k];
-    const StarCost cost = CostFor(k, 1.0);
-    const double* params[3] = {quats_[p.frame].data(), intrinsics_[series_index_.at(frames_[p.frame].series)].data(),
-                               coeffs_.data()};
+    double fx[kMaxFeatures], fy[kMaxFeatures];
     Eigen::Vector2d r;
-    cost.Evaluate(params, r.data(), nullptr);
+    Eigen::Matrix<double, 2, 3> unused_rotation, unused_intrinsics;
+    StarCost::LinearizeStar(p.measured_mm, Direction(k), 1.0, quats_[p.frame].data(),
+                            intrinsics_[series_of_frame_[p.frame]].data(), DistortionMm(k, fx, fy), &r,
+                            &unused_rotation, &unused_intrinsics);
     return r;
   }
 
@@ -204,7 +209,7 @@ class JointSolver {
         FrameFitInput in;
         for (size_t k : stars_of[i]) {
           in.measured_mm.push_back(stars_[k].measured_mm);
-          in.directions_icrs.push_back(refracted_[k]);
+          in.directions_icrs.push_back(Direction(k));
           in.sigma_mm.push_back(stars_[k].sigma_mm);
         }
         const auto& si = intr[series_index_.at(frames_[i].series)];
@@ -217,7 +222,7 @@ class JointSolver {
         const Eigen::Matrix3d r = rotation(i).toRotationMatrix();
         const int s = series_index_.at(frames_[i].series);
         for (size_t k : stars_of[i]) {
-          const Eigen::Vector3d v = r * refracted_[k];
+          const Eigen::Vector3d v = r * Direction(k);
           const double w = 1.0 / (stars_[k].sigma_mm * stars_[k].sigma_mm);
           // u = u0 + f X/Z and v = v0 + f Y/Z: linear in (u0, v0, f).
           const Eigen::Vector3d ju(1, 0, v.x() / v.z()), jv(0, 1, v.y() / v.z());
@@ -236,7 +241,7 @@ class JointSolver {
       const auto& p = stars_[k];
       if (!frame_used_[p.frame]) continue;
       const auto& si = intr[series_index_.at(frames_[p.frame].series)];
-      const Eigen::Vector3d v = rotation(p.frame) * refracted_[k];
+      const Eigen::Vector3d v = rotation(p.frame) * Direction(k);
       out[k] = (p.measured_mm - Eigen::Vector2d(si[0], si[1]) - si[2] * v.head<2>() / v.z()) * 1e3;
     }
     return out;
@@ -248,48 +253,83 @@ class JointSolver {
   ZenithSearchResult search_;  // the zenith search, when FitRefraction ran one
 
  private:
-  // The cost of star k with the given sigma (mm) at the current degree.
-  StarCost CostFor(size_t k, double sigma_mm) const {
-    const auto& p = stars_[k];
-    return StarCost(p.measured_mm, refracted_[k], sigma_mm,
-                    degree_ > 0 ? rows_.data() + k * 2 * num_free_ : nullptr, num_free_);
-  }
-
   void SetDegree(int degree) {
     degree_ = degree;
-    if (degree > 0) {
-      gauge_ = std::make_unique<camera::GaugeFixedPolynomial>(degree, sensor_);
-      num_dist_ = gauge_->num_free();
-      // The pixel-phase coefficients (px) follow the distortion's in the same block: per star
-      // their rows are the phase basis in um (pitch x sin(2 pi k phi)), x row then y row.
-      const int kp = options_.pixel_phase_harmonics;
-      num_free_ = num_dist_ + 2 * kp;
-      coeffs_.assign(num_free_, 0.0);
-      rows_.assign(stars_.size() * 2 * num_free_, 0.0);
-      std::vector<double> mono(gauge_->num_terms()), dist_rows(2 * num_dist_), basis(kp + 1);
-      for (size_t k = 0; k < stars_.size(); ++k) {
-        camera::PolynomialDistortion::BasisValues(degree, stars_[k].measured_mm.x() / norm_radius_mm_,
-                                                  stars_[k].measured_mm.y() / norm_radius_mm_, mono.data());
-        StarCost::DistortionRows(mono.data(), gauge_->full_from_free(), dist_rows.data());
-        double* row_x = rows_.data() + k * 2 * num_free_;
-        double* row_y = row_x + num_free_;
-        std::copy(dist_rows.begin(), dist_rows.begin() + num_dist_, row_x);
-        std::copy(dist_rows.begin() + num_dist_, dist_rows.end(), row_y);
-        const Eigen::Vector2d& px = frames_[stars_[k].frame].stars[stars_[k].star].measured_px;
-        // The correction is in pixel axes; u runs along -x for a flipped readout (ColumnSign).
-        PixelPhaseCorrection::Basis(px.x(), kp, basis.data());
-        for (int h = 0; h < kp; ++h) row_x[num_dist_ + h] = basis[h] * sensor_.pixel_pitch_um * sensor_.ColumnSign();
-        PixelPhaseCorrection::Basis(px.y(), kp, basis.data());
-        for (int h = 0; h < kp; ++h) row_y[num_dist_ + kp + h] = basis[h] * sensor_.pixel_pitch_um;
-      }
-    } else {
-      gauge_.reset();
-      num_free_ = 0;
-      num_dist_ = 0;
-      rows_.clear();
-      coeffs_.assign(1, 0.0);
+    gauge_.reset();
+    num_free_ = num_dist_ = num_terms_ = num_harmonics_ = 0;
+    coeffs_.assign(1, 0.0);
+    feature_map_x_.resize(0, 0);
+    feature_map_y_.resize(0, 0);
+    mapped_for_.clear();
+    if (degree == 0) return;
+    gauge_ = std::make_unique<camera::GaugeFixedPolynomial>(degree, sensor_);
+    num_dist_ = gauge_->num_free();
+    num_terms_ = gauge_->num_terms();
+    // The pixel-phase coefficients (px) follow the distortion's: their rows are the phase basis
+    // in um (pitch x sin(2 pi k phi)), x row then y row.
+    num_harmonics_ = options_.pixel_phase_harmonics;
+    num_free_ = num_dist_ + 2 * num_harmonics_;
+    coeffs_.assign(num_free_, 0.0);
+    // A star's distortion rows are (fx^T Px, fy^T Py) with its features f = [monomials at the
+    // measured (s, t); phase basis of its pixel x (resp. y)] (StarFeatures): Px, Py hold the
+    // gauge's full_from_free (um per unit of c) and the phase columns. The correction is in pixel
+    // axes; u runs along -x for a flipped readout (ColumnSign).
+    const int nf = num_terms_ + num_harmonics_;
+    feature_map_x_ = Eigen::MatrixXd::Zero(nf, num_free_);
+    feature_map_y_ = Eigen::MatrixXd::Zero(nf, num_free_);
+    feature_map_x_.topLeftCorner(num_terms_, num_dist_) = gauge_->full_from_free().topRows(num_terms_);
+    feature_map_y_.topLeftCorner(num_terms_, num_dist_) = gauge_->full_from_free().bottomRows(num_terms_);
+    for (int h = 0; h < num_harmonics_; ++h) {
+      feature_map_x_(num_terms_ + h, num_dist_ + h) = sensor_.pixel_pitch_um * sensor_.ColumnSign();
+      feature_map_y_(num_terms_ + h, num_dist_ + num_harmonics_ + h) = sensor_.pixel_pitch_um;
     }
   }
+
+  // The features of star k (see SetDegree), num_terms_ + num_harmonics_ values each.
+  void StarFeatures(size_t k, double* fx, double* fy) const {
+    const auto& p = stars_[k];
+    camera::PolynomialDistortion::BasisValues(degree_, p.measured_mm.x() / norm_radius_mm_,
+                                              p.measured_mm.y() / norm_radius_mm_, fx);
+    std::copy(fx, fx + num_terms_, fy);
+    if (!num_harmonics_) return;
+    const Eigen::Vector2d& px = frames_[p.frame].stars[p.star].measured_px;
+    double basis[kMaxHarmonics + 1];
+    PixelPhaseCorrection::Basis(px.x(), num_harmonics_, basis);
+    std::copy(basis, basis + num_harmonics_, fx + num_terms_);
+    PixelPhaseCorrection::Basis(px.y(), num_harmonics_, basis);
+    std::copy(basis, basis + num_harmonics_, fy + num_terms_);
+  }
+
+  // Distortion (mm) of star k at the current coefficients; its features are left in fx, fy.
+  Eigen::Vector2d DistortionMm(size_t k, double* fx, double* fy) const {
+    if (degree_ == 0) return Eigen::Vector2d::Zero();
+    StarFeatures(k, fx, fy);
+    RefreshMappedCoefficients();
+    const int nf = num_terms_ + num_harmonics_;
+    return Eigen::Vector2d(Eigen::Map<const Eigen::VectorXd>(fx, nf).dot(mapped_x_),
+                           Eigen::Map<const Eigen::VectorXd>(fy, nf).dot(mapped_y_)) * 1e-3;
+  }
+
+  // Px c and Py c for the current coefficients (cached; not thread-safe: call before threads).
+  void RefreshMappedCoefficients() const {
+    if (degree_ == 0 || mapped_for_ == coeffs_) return;
+    const Eigen::Map<const Eigen::VectorXd> c(coeffs_.data(), num_free_);
+    mapped_x_ = feature_map_x_ * c;
+    mapped_y_ = feature_map_y_ * c;
+    mapped_for_ = coeffs_;
+  }
+
+  // The distortion rows (2 x num_free_, row-major: x row, y row) from a star's features.
+  void RowsFromFeatures(const double* fx, const double* fy, double* rows) const {
+    const int nf = num_terms_ + num_harmonics_;
+    Eigen::Map<Eigen::VectorXd>(rows, num_free_).noalias() =
+        feature_map_x_.transpose() * Eigen::Map<const Eigen::VectorXd>(fx, nf);
+    Eigen::Map<Eigen::VectorXd>(rows + num_free_, num_free_).noalias() =
+        feature_map_y_.transpose() * Eigen::Map<const Eigen::VectorXd>(fy, nf);
+  }
+
+  // Star k's direction at the current refraction estimate (ICRS axes).
+  const Eigen::Vector3d& Direction(size_t k) const { return refraction_active_ ? refracted_[k] : directions_[k]; }
 
   // Columns of the shared camera parameters in the solver's tangent space (joint_solver_solve.cc):
   // per series [u0, v0, f] (3 each), the free coefficients (nc: distortion, then pixel phase),
@@ -304,17 +344,37 @@ class JointSolver {
 
   // Star k linearised at the current solution, whitened: residual r, its Jacobian with respect
   // to a small rotation of its frame's camera (2 x 3), to its series' [u0, v0, f] (2 x 3), to
-  // the coefficients (the constant rows, 2 x nc row-major, times row_scale) and to the
-  // refraction columns (first nr columns of j_refraction).
+  // the coefficients ((fx^T Px, fy^T Py) times row_scale, see SetDegree) and to the refraction
+  // columns (first nr columns of j_refraction). RefreshMappedCoefficients first.
   struct StarLinearization {
     Eigen::Vector2d r;
     Eigen::Matrix<double, 2, 3> j_rotation, j_intrinsics;
     Eigen::Matrix<double, 2, 4> j_refraction = Eigen::Matrix<double, 2, 4>::Zero();
-    const double* rows = nullptr;
-    double row_scale = 0;
+    double fx[kMaxFeatures], fy[kMaxFeatures];  // features (StarFeatures) when a degree is set
+    double row_scale = 0;                       // 1e-3 / sigma (StarCost::DistortionRowScale)
     int series = 0;
   };
   void Linearize(size_t k, const CameraColumns& columns, StarLinearization* out) const;
+
+  // Normal equations of the current solution in the tangent space (joint_solver_solve.cc), the
+  // stars weighted by the robust loss (w = rho'(|r|^2); `loss_kind` 0 = none, 1 = Huber,
+  // 2 = Cauchy, `loss_scale` in sigma units): per frame A_i (3 x 3), B_i (rows 3 i .. of b,
+  // 3 x P) and g_i; over all frames C (P x P) and g (P); cost = 1/2 sum rho.
+  struct NormalEquations {
+    std::vector<Eigen::Matrix3d> a;
+    Eigen::MatrixXd b;
+    Eigen::VectorXd g_frame;
+    Eigen::MatrixXd c;
+    Eigen::VectorXd g;
+    double cost = 0;
+  };
+  // The used stars' feature Gram matrices sum s^2 f f^T (x and y), s = 1e-3 / sigma: the
+  // coefficient block of C at unit weights is Px^T Gx Px + Py^T Gy Py.
+  struct FeatureGram {
+    Eigen::MatrixXd x, y;
+  };
+  FeatureGram UsedFeatureGram() const;
+  void Accumulate(int loss_kind, double loss_scale, const FeatureGram& gram, NormalEquations* ne) const;
 
   // One robust least-squares solve of the current problem (joint_solver_solve.cc): a
   // Levenberg-Marquardt on the reduced camera system, the attitudes eliminated frame by frame.
@@ -324,6 +384,7 @@ class JointSolver {
   void UpdateRefracted() {
     if (!refraction_active_) return;
     const RefractionEstimate est = Refraction();
+    refracted_.resize(stars_.size());
     for (size_t k = 0; k < stars_.size(); ++k) refracted_[k] = est.Apply(directions_[k]);
   }
 
@@ -361,15 +422,20 @@ class JointSolver {
   std::vector<std::array<double, 3>> intrinsics_;
   std::vector<std::array<double, 4>> quats_;
   std::vector<double> coeffs_;
-  std::vector<double> rows_;  // per star the 2 x num_free distortion rows (StarCost)
+  std::vector<int> series_of_frame_;  // per frame: index into intrinsics_
   std::unique_ptr<camera::GaugeFixedPolynomial> gauge_;
   int degree_ = 0;
   int num_free_ = 0;  // distortion (num_dist_) + pixel-phase coefficients
   int num_dist_ = 0;  // free distortion coordinates
+  int num_terms_ = 0;       // monomials per axis at the current degree
+  int num_harmonics_ = 0;   // pixel-phase harmonics per axis
+  Eigen::MatrixXd feature_map_x_, feature_map_y_;  // Px, Py (SetDegree)
+  mutable Eigen::VectorXd mapped_x_, mapped_y_;    // Px c, Py c for c = mapped_for_
+  mutable std::vector<double> mapped_for_;
   double norm_radius_mm_ = 1.0;
   bool sigma_known_ = true;
   std::vector<Eigen::Vector3d> directions_;  // per star: unrefracted direction (ICRS axes)
-  std::vector<Eigen::Vector3d> refracted_;   // per star: direction at the current refraction
+  std::vector<Eigen::Vector3d> refracted_;   // per star: direction at the current refraction (when active)
   bool refraction_active_ = false;
   bool solved_ = false;  // a solve has run: the current solution is a converged fit
   std::array<double, 3> zenith_ = {0, 0, 1};      // unit vector, ICRS axes
@@ -396,17 +462,23 @@ class JointSolver {
     Eigen::MatrixXd j = Eigen::MatrixXd::Zero(2 * used.size(), m);
     Eigen::VectorXd r(2 * used.size());
     std::vector<ZenithSearchStar> search_stars;
+    RefreshMappedCoefficients();
+    const CameraColumns columns = Columns();
+    StarLinearization lin;
+    std::vector<double> rows(2 * std::max(nc, 1));
     for (size_t row = 0; row < used.size(); ++row) {
       const size_t k = used[row];
       const auto& p = stars_[k];
       const int s = series_index_.at(frames_[p.frame].series);
-      Eigen::Vector2d res;
-      Eigen::MatrixXd jt;
-      CostFor(k, p.sigma_mm).EvaluateTangent(quats_[p.frame].data(), intrinsics_[s].data(), coeffs_.data(), &res, &jt);
-      r.segment<2>(2 * row) = res;
-      j.block<2, 3>(2 * row, column_of_frame[p.frame]) = jt.leftCols<3>();
-      j.block<2, 3>(2 * row, intrinsics_col + 3 * s) = jt.middleCols<3>(3);
-      if (nc) j.block(2 * row, m - nc, 2, nc) = jt.rightCols(nc);
+      Linearize(k, columns, &lin);
+      r.segment<2>(2 * row) = lin.r;
+      j.block<2, 3>(2 * row, column_of_frame[p.frame]) = lin.j_rotation;
+      j.block<2, 3>(2 * row, intrinsics_col + 3 * s) = lin.j_intrinsics;
+      if (nc) {
+        RowsFromFeatures(lin.fx, lin.fy, rows.data());
+        j.block(2 * row, m - nc, 2, nc) =
+            Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>>(rows.data(), 2, nc) * lin.row_scale;
+      }
       const auto& q = quats_[p.frame];
       search_stars.push_back({directions_[k], Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix(),
                               intrinsics_[s][2], p.sigma_mm});

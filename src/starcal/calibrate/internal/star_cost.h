@@ -54,13 +54,14 @@ class StarCost : public ceres::CostFunction {
   // distortion rows (2 x num_free, row-major) times DistortionRowScale(). q must be unit.
   void Linearize(const double* q, const double* intrinsics, const double* coeffs, Eigen::Vector2d* residual,
                  Eigen::Matrix<double, 2, 3>* j_rotation, Eigen::Matrix<double, 2, 3>* j_intrinsics) const {
-    LinearizeStar(measured_mm_, direction_, inv_sigma_, rows_, num_free_, q, intrinsics, coeffs, residual, j_rotation,
+    LinearizeStar(measured_mm_, direction_, inv_sigma_, q, intrinsics, DistortionMm(coeffs), residual, j_rotation,
                   j_intrinsics);
   }
-  // The same from a star's data, without a StarCost (no allocation: the joint solver's loop).
+  // The same from a star's data and its distortion D (mm) at the measured position, without a
+  // StarCost (no allocation: the joint solver's loop). inv_sigma_mm = 1 gives the residual in mm.
   static void LinearizeStar(const Eigen::Vector2d& measured_mm, const Eigen::Vector3d& direction_icrs,
-                            double inv_sigma_mm, const double* distortion_rows, int num_free, const double* q,
-                            const double* intrinsics, const double* coeffs, Eigen::Vector2d* residual,
+                            double inv_sigma_mm, const double* q, const double* intrinsics,
+                            const Eigen::Vector2d& distortion_mm, Eigen::Vector2d* residual,
                             Eigen::Matrix<double, 2, 3>* j_rotation, Eigen::Matrix<double, 2, 3>* j_intrinsics);
   // dr/dc = rows * DistortionRowScale() (G is in um, r in mm / sigma).
   double DistortionRowScale() const { return 1e-3 * inv_sigma_; }
