@@ -336,21 +336,22 @@ TEST_F(Hostile, DetectionOptionsOnDetectionsFramesAreRefused) {
   }
 }
 
-// A series far larger than any machine's memory (20,000 frames of 5000 stars: ~360 GB by the
+// A series far larger than any machine's memory (20,000 frames of 30,000 stars: ~360 GB by the
 // estimate of pipeline/memory_estimate.h) is refused before any work, naming what it needs. (The
 // 100,000-frame manifest of docs/performance.md takes 3.4 s and 134 MB the same way; under ASan
 // its reading alone exceeds this suite's 200 MiB.)
 TEST_F(Hostile, SeriesFarLargerThanTheMemoryIsRefusedUpFrontWithTheMemoryNeeded) {
   std::string rows = "x_px,y_px,flux\n";
-  for (int k = 0; k < 5000; ++k) rows += fmt::format("{:.3f},{:.3f},{}\n", 10.0 + 0.2 * k, 20.0 + 0.15 * k, 50000 - k);
-  Write("d5000.csv", rows);
+  for (int k = 0; k < 30000; ++k)
+    rows += fmt::format("{:.3f},{:.3f},{}\n", 10.0 + 0.02 * k, 20.0 + 0.015 * k, 50000 - k);
+  Write("d30000.csv", rows);
   nlohmann::json frames = nlohmann::json::array();
   for (int i = 0; i < 20000; ++i)
-    frames.push_back({{"id", "f" + std::to_string(i)}, {"time_utc", "2016-07-02T21:00:00Z"}, {"detections", "d5000.csv"}});
+    frames.push_back({{"id", "f" + std::to_string(i)}, {"time_utc", "2016-07-02T21:00:00Z"}, {"detections", "d30000.csv"}});
   Manifest(nlohmann::json::object(), nlohmann::json::object(), {{"frames", frames}});
   // (`run` takes the same path, tools/starcal/run_calibrate.cc: RunCalibration.)
   const LimitedRun r = Starcal({"calibrate", Path("m.json"), "--out", "out"});
-  Expect(r, 1, {"m.json: calibrating 20000 frames (~100000000 stars) needs about 360.0 GB, more than the"});
+  Expect(r, 1, {"m.json: calibrating 20000 frames (~600000000 stars) needs about 360.0 GB, more than the"});
 }
 
 TEST_F(Hostile, MapOnAFullStdoutFails) {

@@ -93,19 +93,19 @@ TEST(PipelineRun, SeriesLargerThanTheMemoryBudgetIsRefusedBeforeAnyWork) {
   const MemoryEstimate e = EstimateRunMemory(m);
   EXPECT_EQ(e.frames, 1000);
   EXPECT_EQ(e.star_observations, 300000);
-  EXPECT_EQ(e.peak_bytes, (40LL << 20) + 3600LL * 300000);  // 1.12 GB
-  EXPECT_NO_THROW(CheckRunMemory(m, 2'000'000'000));
+  EXPECT_EQ(e.peak_bytes, (40LL << 20) + 600LL * 300000);  // 222 MB
+  EXPECT_NO_THROW(CheckRunMemory(m, 300'000'000));
   EXPECT_NO_THROW(CheckRunMemory(m, -1));
   try {
-    CheckRunMemory(m, 1'000'000'000);
+    CheckRunMemory(m, 100'000'000);
     FAIL() << "not refused";
   } catch (const InputError& err) {
-    EXPECT_NE(std::string(err.what()).find("big.json: calibrating 1000 frames (~300000 stars) needs about 1.1 GB, more "
-                                           "than the 1.0 GB allowed"), std::string::npos) << err.what();
+    EXPECT_NE(std::string(err.what()).find("big.json: calibrating 1000 frames (~300000 stars) needs about 0.2 GB, more "
+                                           "than the 0.1 GB allowed"), std::string::npos) << err.what();
   }
   RunOptions options;
   options.calibration.distortion_degree = 3;
-  options.memory_budget_bytes = 1'000'000'000;
+  options.memory_budget_bytes = 100'000'000;
   const catalog::Catalog empty;  // never reached: refused before identification
   EXPECT_THROW(pipeline::Run(options, m, empty), InputError);
 }

@@ -7,11 +7,16 @@
 #include "starcal/calibration/calibration_schema.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/camera/polynomial_distortion.h"
+#include "starcal/core/atomic_file.h"
 #include "starcal/core/csv.h"
 #include "starcal/core/rotation.h"
 #include "starcal/core/units.h"
 
 namespace starcal::calibrate {
+
+namespace {
+constexpr size_t kStreamChunkBytes = 1 << 20;  // stars.csv written in pieces of about this size
+}  // namespace
 
 using nlohmann::json;
 
@@ -74,8 +79,9 @@ std::string FramesCsv(const std::vector<FrameReport>& frames) {
   return w.text();
 }
 
-std::string StarsCsv(const std::vector<FrameReport>& frames, const CalibrationResult* result,
-                     const std::vector<int>& result_frame_of_report) {
+void WriteStarsCsv(const std::string& path, const std::vector<FrameReport>& frames, const CalibrationResult* result,
+                   const std::vector<int>& result_frame_of_report) {
+  AtomicFileWriter out(path);
   CsvWriter w({"frame_id", "catalog_id", "x_px", "y_px", "x_pred_px", "y_pred_px",
                "residual_x_um", "residual_y_um", "residual_uncorrected_x_um",
                "residual_uncorrected_y_um", "mag", "bv", "spectral_class", "flux", "used"});
@@ -112,9 +118,11 @@ std::string StarsCsv(const std::vector<FrameReport>& frames, const CalibrationRe
       w.Add(std::string(1, o.spectral_class)).Add(o.flux);
       w.Add(static_cast<long long>(s && s->used ? 1 : 0));
       w.EndRow();
+      if (w.text().size() >= kStreamChunkBytes) w.FlushTo(out);
     }
   }
-  return w.text();
+  w.FlushTo(out);
+  out.Commit();
 }
 
 json CalibrationJson(const CalibrationResult& r, const std::vector<CalibrationFrame>& frames,

@@ -45,10 +45,11 @@ struct FrameReport {
 
 // frames.csv text (cam_from_icrs quaternions, boresight, roll, residual RMS, 1-sigma per axis).
 std::string FramesCsv(const std::vector<FrameReport>& frames);
-// stars.csv text. `result` (may be null) gives the predictions, residuals and used flags; its
-// stars must be in the order of the identified stars of the frames with a solution.
-std::string StarsCsv(const std::vector<FrameReport>& frames, const CalibrationResult* result,
-                     const std::vector<int>& result_frame_of_report);
+// Writes stars.csv to `path` (atomically, streamed in 1 MB pieces: a series of millions of
+// stars is never held as text). `result` (may be null) gives the predictions, residuals and used
+// flags; its stars must be in the order of the identified stars of the frames with a solution.
+void WriteStarsCsv(const std::string& path, const std::vector<FrameReport>& frames, const CalibrationResult* result,
+                   const std::vector<int>& result_frame_of_report);
 // calibration.json (SPEC section 5 keys). `provenance` carries version, options and checksums.
 nlohmann::json CalibrationJson(const CalibrationResult& result,
                                const std::vector<CalibrationFrame>& frames,

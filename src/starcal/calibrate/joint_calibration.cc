@@ -54,6 +54,11 @@ bool JointOptions::IsValid(std::string* error) const {
 CalibrationResult CalibrateJoint(const std::vector<CalibrationFrame>& frames,
                                  const camera::SensorGeometry& sensor,
                                  double nominal_focal_length_mm, const JointOptions& options) {
+  return internal::CalibrateJointOn(internal::FrameRefsOf(frames), sensor, nominal_focal_length_mm, options);
+}
+
+CalibrationResult internal::CalibrateJointOn(const internal::FrameRefs& frames, const camera::SensorGeometry& sensor,
+                                             double nominal_focal_length_mm, const JointOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw OptionsError("joint calibration: " + why);
   if (frames.empty()) throw SolveError("no identified frames to calibrate");

@@ -1,5 +1,6 @@
 #pragma once
-// Joint calibration: one least-squares problem over all frames (Ceres): per-series principal
+// Joint calibration: one least-squares problem over all frames (own reduced-camera
+// Levenberg-Marquardt, internal/joint_solver.h): per-series principal
 // point and focal length, one gauge-fixed polynomial distortion shared by all frames, and one
 // attitude per frame; robust loss, iterative outlier rejection and the parameter covariance.
 // Each star contributes the residual of star_cost.h.
@@ -29,11 +30,11 @@ struct JointOptions {
   // jointly (needs distortion_degree >= 1). The result's `pixel_phase` holds the estimate.
   int pixel_phase_harmonics = 0;
   int min_stars_per_frame = 6;        // frames with fewer used stars are dropped
-  int max_iterations = 50;            // Ceres iterations per round
+  int max_iterations = 50;            // Levenberg-Marquardt iterations per round
   // A solve stops when an iteration lowers the cost by less than this fraction (Ceres'
   // function_tolerance); 1e-7 of chi2 is far below any parameter's sigma.
   double function_tolerance = 1e-7;
-  int num_threads = 1;                // Ceres threads
+  int num_threads = 1;                // threads of the per-frame sums (same result for any count)
   // Ground frames without a site: estimate one shared zenith and refraction law (off by default;
   // refraction_model.h). The result's `refraction` holds the estimate.
   RefractionFitOptions refraction;

@@ -61,7 +61,7 @@ void JointSolver::Finish(CalibrationResult* result) {
   // frame-weighted mean of the series' (each series' own in result->series), its covariance
   // propagated through that mean: T maps the solver's parameters to [x0, y0, f, c].
   std::vector<double> weight(ns, 0.0);
-  for (const auto& fr : frames_) weight[series_index_.at(fr.series)] += 1.0 / nf;
+  for (const CalibrationFrame* fr : frames_) weight[series_index_.at(fr->series)] += 1.0 / nf;
   std::array<double, 3> in0 = {0, 0, 0};
   for (int s = 0; s < ns; ++s)
     for (int i = 0; i < 3; ++i) in0[i] += weight[s] * intrinsics_[s][i];
@@ -117,8 +117,8 @@ void JointSolver::Finish(CalibrationResult* result) {
     si.sigma_u_mm = std::sqrt(cov(3 * s, 3 * s));
     si.sigma_v_mm = std::sqrt(cov(3 * s + 1, 3 * s + 1));
     si.sigma_f_mm = std::sqrt(cov(3 * s + 2, 3 * s + 2));
-    for (const auto& fr : frames_)
-      if (series_index_.at(fr.series) == s) ++si.frames;
+    for (const CalibrationFrame* fr : frames_)
+      if (series_index_.at(fr->series) == s) ++si.frames;
     result->series.push_back(si);
   }
   // Frames.
@@ -152,6 +152,7 @@ void JointSolver::Finish(CalibrationResult* result) {
   std::vector<camera::CameraModel> cameras;
   for (int s = 0; s < ns; ++s) cameras.push_back(camera_for(s));
   result->stars.clear();
+  result->stars.reserve(stars_.size());
   double sigma_ss = 0;
   for (size_t k = 0; k < stars_.size(); ++k) {
     const auto& p = stars_[k];
@@ -161,7 +162,7 @@ void JointSolver::Finish(CalibrationResult* result) {
     st.used = p.used && frame_used_[p.frame];
     if (frame_used_[p.frame]) {
       st.residual_um = ResidualMm(k) * 1e3;
-      const camera::CameraModel& cam = cameras[series_index_.at(frames_[p.frame].series)];
+      const camera::CameraModel& cam = cameras[series_index_.at(frames_[p.frame]->series)];
       const Eigen::Vector3d v = result->frames[p.frame].cam_from_icrs * Direction(k);
       if (auto px = cam.PixelFromDirection(v)) st.predicted_px = *px;
     }
@@ -211,6 +212,60 @@ void JointSolver::FinishCameras(CalibrationResult* result) const {
     result->pixel_phase.x_sin_px.push_back(coeffs_[num_dist_ + h]);
     result->pixel_phase.y_sin_px.push_back(coeffs_[num_dist_ + kp + h]);
   }
+}
+
+std::vector<Eigen::Vector2d> JointSolver::PinholeResidualsUm() const {
+  std::vector<std::array<double, 4>> quats = quats_;
+  std::vector<std::array<double, 3>> intr = intrinsics_;
+  const size_t nf = frames_.size();
+  std::vector<std::vector<size_t>> stars_of(nf);
+  for (size_t k = 0; k < stars_.size(); ++k)
+    if (stars_[k].used && frame_used_[stars_[k].frame]) stars_of[stars_[k].frame].push_back(k);
+  auto rotation = [&](size_t i) {
+    return Eigen::Quaterniond(quats[i][0], quats[i][1], quats[i][2], quats[i][3]).normalized();
+  };
+  for (int round = 0; round < 4; ++round) {
+    for (size_t i = 0; i < nf; ++i) {
+      if (stars_of[i].size() < 3) continue;
+      FrameFitInput in;
+      for (size_t k : stars_of[i]) {
+        in.measured_mm.push_back(stars_[k].measured_mm);
+        in.directions_icrs.push_back(Direction(k));
+        in.sigma_mm.push_back(stars_[k].sigma_mm);
+      }
+      const auto& si = intr[series_index_.at(frames_[i]->series)];
+      const FrameFitResult fit = FitFrame(in, rotation(i), si[0], si[1], si[2], false, false);
+      if (fit.ok) quats[i] = {fit.cam_from_icrs.w(), fit.cam_from_icrs.x(), fit.cam_from_icrs.y(), fit.cam_from_icrs.z()};
+    }
+    std::vector<Eigen::Matrix3d> ata(intr.size(), Eigen::Matrix3d::Zero());
+    std::vector<Eigen::Vector3d> atb(intr.size(), Eigen::Vector3d::Zero());
+    for (size_t i = 0; i < nf; ++i) {
+      const Eigen::Matrix3d r = rotation(i).toRotationMatrix();
+      const int s = series_index_.at(frames_[i]->series);
+      for (size_t k : stars_of[i]) {
+        const Eigen::Vector3d v = r * Direction(k);
+        const double w = 1.0 / (stars_[k].sigma_mm * stars_[k].sigma_mm);
+        // u = u0 + f X/Z and v = v0 + f Y/Z: linear in (u0, v0, f).
+        const Eigen::Vector3d ju(1, 0, v.x() / v.z()), jv(0, 1, v.y() / v.z());
+        ata[s] += w * (ju * ju.transpose() + jv * jv.transpose());
+        atb[s] += w * (ju * stars_[k].measured_mm.x() + jv * stars_[k].measured_mm.y());
+      }
+    }
+    for (size_t s = 0; s < intr.size(); ++s) {
+      if (ata[s].determinant() <= 0) continue;
+      const Eigen::Vector3d x = ata[s].ldlt().solve(atb[s]);
+      intr[s] = {x[0], x[1], x[2]};
+    }
+  }
+  std::vector<Eigen::Vector2d> out(stars_.size(), Eigen::Vector2d::Constant(NAN));
+  for (size_t k = 0; k < stars_.size(); ++k) {
+    const auto& p = stars_[k];
+    if (!frame_used_[p.frame]) continue;
+    const auto& si = intr[series_index_.at(frames_[p.frame]->series)];
+    const Eigen::Vector3d v = rotation(p.frame) * Direction(k);
+    out[k] = (p.measured_mm - Eigen::Vector2d(si[0], si[1]) - si[2] * v.head<2>() / v.z()) * 1e3;
+  }
+  return out;
 }
 
 }  // namespace starcal::calibrate::internal

@@ -44,12 +44,12 @@ camera::CameraModel CameraOfSeries(const CalibrationResult& cal, const std::stri
 }
 
 // Fits the attitudes of the held-out frames with `cal` fixed (its ground models applied first).
-HeldOutSum ScoreHeldOut(const CalibrationResult& cal, const std::vector<CalibrationFrame>& heldout,
+HeldOutSum ScoreHeldOut(const CalibrationResult& cal, const internal::FrameRefs& heldout,
                         const ModelSelectionOptions& o) {
   HeldOutSum sum;
   const double pitch_um = cal.camera.sensor.pixel_pitch_um;
-  for (const auto& frame : heldout) {
-    CalibrationFrame f = frame;
+  for (const CalibrationFrame* frame : heldout) {
+    CalibrationFrame f = *frame;
     ApplyGroundModels({cal.refraction, cal.pixel_phase}, &f);
     const CalibrationResult t = SolveAttitudesWithFixedCamera({f}, CameraOfSeries(cal, f.series),
                                                               o.heldout_outlier_sigma, o.heldout_sigma_floor_px);
@@ -78,9 +78,10 @@ std::string Describe(const ModelCandidate& m) {
   return s;
 }
 
-// The frames split into folds (frame i in fold i mod K) and the training / held-out sets.
+// The frames split into folds (frame i in fold i mod K) and the training / held-out sets, by
+// address into the series (which outlives them).
 struct Folds {
-  std::vector<std::vector<CalibrationFrame>> training, heldout;
+  std::vector<internal::FrameRefs> training, heldout;
 };
 
 Folds MakeFolds(const std::vector<CalibrationFrame>& frames, int k) {
@@ -89,7 +90,7 @@ Folds MakeFolds(const std::vector<CalibrationFrame>& frames, int k) {
   f.heldout.resize(k);
   for (size_t i = 0; i < frames.size(); ++i)
     for (int fold = 0; fold < k; ++fold)
-      (static_cast<int>(i) % k == fold ? f.heldout : f.training)[fold].push_back(frames[i]);
+      (static_cast<int>(i) % k == fold ? f.heldout : f.training)[fold].push_back(&frames[i]);
   return f;
 }
 
@@ -129,7 +130,7 @@ CandidateScore CrossValidate(const Folds& folds, const ModelCandidate& m, const 
   std::vector<std::future<HeldOutSum>> sums;
   for (size_t k = 0; k < folds.training.size(); ++k)
     sums.push_back(pool.Submit<HeldOutSum>([&, k] {
-      const CalibrationResult cal = CalibrateJoint(folds.training[k], sensor, f0, WithModel(base, m));
+      const CalibrationResult cal = internal::CalibrateJointOn(folds.training[k], sensor, f0, WithModel(base, m));
       return ScoreHeldOut(cal, folds.heldout[k], o);
     }));
   ScoreFromFolds(pool, sums, &c);
@@ -198,15 +199,16 @@ std::vector<CandidateScore> CrossValidateDegrees(const std::vector<CalibrationFr
     for (int k = 0; k < k_folds; ++k)
       sums[c].push_back(pool.Submit<HeldOutSum>([&, d, k, start, secs = fold_seconds[c]] {
         const auto tk = Clock::now();
-        std::vector<CalibrationFrame> training;
+        const internal::FrameRefs& training = folds.training[k];
         std::vector<size_t> kept;  // indices into `all`'s stars, in the training solver's order
+        std::vector<size_t> training_index;  // into `frames`
         for (size_t i = 0; i < frames.size(); ++i)
           if (static_cast<int>(i) % k_folds != k) {
-            training.push_back(frames[i]);
-            training.back().cam_from_icrs = start->attitudes[i];
+            training_index.push_back(i);
             for (size_t j = first_star[i]; j < first_star[i + 1]; ++j) kept.push_back(j);
           }
         internal::JointSolver fold(training, sensor, f0, m.refraction ? jo : warm);
+        for (size_t t = 0; t < training_index.size(); ++t) fold.SetAttitude(t, start->attitudes[training_index[t]]);
         if (fold.intrinsics().size() == start->intrinsics.size()) fold.intrinsics() = start->intrinsics;
         for (size_t j = 0; j < kept.size(); ++j) fold.stars_[j].used = start->used[kept[j]];
         fold.Fit(d, 0, &start->coeffs);

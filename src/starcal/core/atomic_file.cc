@@ -17,33 +17,61 @@
 
 namespace starcal {
 
-void WriteFileAtomic(const std::string& path, const std::string& content) {
-  const std::string tmp = fmt::format("{}.tmp.{}", path, static_cast<long>(::getpid()));
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw Error(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+AtomicFileWriter::AtomicFileWriter(const std::string& path)
+    : path_(path), tmp_(fmt::format("{}.tmp.{}", path, static_cast<long>(::getpid()))) {
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd_ < 0) throw Error(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(tmp_.c_str());
+  }
+}
+
+void AtomicFileWriter::Fail(int err) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  throw Error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
+}
+
+void AtomicFileWriter::Write(std::string_view bytes) {
+  if (fd_ < 0) throw Error(path_ + ": cannot write: already committed or failed");
   size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw Error(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+      Fail(errno);
     }
     done += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+}
+
+void AtomicFileWriter::Commit() {
+  if (fd_ < 0) throw Error(path_ + ": cannot write: already committed or failed");
+  if (::fsync(fd_) != 0) Fail(errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) {
     const int err = errno;
-    ::unlink(tmp.c_str());
-    throw Error(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+    ::unlink(tmp_.c_str());
+    throw Error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const int err = errno;
-    ::unlink(tmp.c_str());
-    throw Error(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+    ::unlink(tmp_.c_str());
+    throw Error(fmt::format("{}: cannot write: {}", path_, std::strerror(err)));
   }
-  RecordWrittenFile(path);
+  RecordWrittenFile(path_);
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& content) {
+  AtomicFileWriter out(path);
+  out.Write(content);
+  out.Commit();
 }
 
 std::string ReadFile(const std::string& path) { return ReadFileUpTo(path, kMaxInputFileBytes); }

@@ -118,6 +118,11 @@ CsvWriter& CsvWriter::Add(const std::string& field) {
 CsvWriter& CsvWriter::Add(double value) { return Add(FormatNumber(value)); }
 CsvWriter& CsvWriter::Add(long long value) { return Add(std::to_string(value)); }
 
+void CsvWriter::FlushTo(AtomicFileWriter& out) {
+  out.Write(text_);
+  text_.clear();
+}
+
 void CsvWriter::EndRow() {
   if (fields_in_row_ != num_columns_)
     throw Error(fmt::format("CSV row with {} fields, header has {}", fields_in_row_, num_columns_));

@@ -45,7 +45,10 @@ class CsvWriter {
   CsvWriter& Add(size_t value) { return Add(static_cast<long long>(value)); }
   // Ends the current row; throws Error if its field count differs from the header's.
   void EndRow();
+  // The text of the rows not yet flushed.
   const std::string& text() const { return text_; }
+  // Writes the text so far to `out` and clears it (a long table streamed to its file).
+  void FlushTo(class AtomicFileWriter& out);
 
  private:
   size_t num_columns_;

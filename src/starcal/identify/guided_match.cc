@@ -289,6 +289,7 @@ IdentifiedFrame GuidedMatch(const std::vector<detect::Detection>& detections,
   result.cam_from_icrs = q;
   result.focal_length_mm = f;
   result.residual_rms_px = rms_px;
+  result.stars.reserve(pairs.size());  // exactly: a series keeps millions of these
   for (const auto& p : pairs) {
     StarObservation o;
     const auto& d = detections[p.detection];

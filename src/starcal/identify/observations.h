@@ -19,19 +19,20 @@ struct CandidateStar {
 
 // One detection matched to one catalogue star.
 struct StarObservation {
-  int detection_index = -1;           // index into the frame's detections
+  // (Doubles first, then the 4-byte fields: 96 bytes, a series keeps millions.)
   Eigen::Vector2d measured_px;        // measured energy centre (px)
   double sigma_px = 0.0;              // 1-sigma per axis (px); 0 = unknown
   double flux = 0.0;                  // detection flux
-  uint32_t catalog_index = 0;         // index into Catalog::stars()
-  uint32_t catalog_id = 0;            // HIP number
   Eigen::Vector3d direction_icrs;     // apparent unit vector, ICRS axes
-  float v_mag = 99.0f;                // V magnitude
-  float b_v = 0.0f;                   // B-V (mag)
-  char spectral_class = '?';          // O B A F G K M or '?'
   // Where identification predicts the star (px): its attitude and camera (the nominal one with
   // the identified focal length, or the given calibration); NaN when not predicted.
   Eigen::Vector2d predicted_px{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  int detection_index = -1;           // index into the frame's detections
+  uint32_t catalog_index = 0;         // index into Catalog::stars()
+  uint32_t catalog_id = 0;            // HIP number
+  float v_mag = 99.0f;                // V magnitude
+  float b_v = 0.0f;                   // B-V (mag)
+  char spectral_class = '?';          // O B A F G K M or '?'
 };
 
 // Result of identifying one frame.

@@ -14,7 +14,7 @@ namespace starcal::pipeline {
 namespace {
 
 constexpr int64_t kBaseBytes = 40LL << 20;         // the process, catalogue, libraries
-constexpr int64_t kBytesPerObservation = 3600;     // per star observation, all stages
+constexpr int64_t kBytesPerObservation = 600;      // per star observation, all stages (measured 460)
 constexpr int64_t kCsvBytesPerRow = 100;
 constexpr int64_t kImageStarsGuess = 300;
 

@@ -142,9 +142,9 @@ Calibrator MakeCalibrator(const CalibrationOptions& o, const series::Manifest& m
     if (o.refraction_zenith_start_icrs) j.refraction.zenith_start_icrs = *o.refraction_zenith_start_icrs;
     j.sigma_floor_px = o.sigma_floor_px;
     j.pixel_phase_harmonics = o.pixel_phase_harmonics;
-    // One Ceres thread: its multi-threaded cost/gradient/Schur sums depend on the thread
-    // schedule, which changed the last digits of calibration.json between --threads 1 and 2.
-    j.num_threads = 1;
+    // The joint solver's sums run over fixed chunks of frames added in order, so any thread
+    // count gives the same digits (joint_solver_solve.cc).
+    j.num_threads = o.selection_threads;
     if (!o.select_degree)
       return [sensor, focal_start_mm, j](const std::vector<calibrate::CalibrationFrame>& frames) {
         return calibrate::CalibrateJoint(frames, sensor, focal_start_mm, j);
@@ -167,10 +167,10 @@ Calibrator MakeCalibrator(const CalibrationOptions& o, const series::Manifest& m
   };
 }
 
-std::vector<calibrate::FrameReport> WithCalibrationOutcome(const std::vector<calibrate::FrameReport>& reports,
+std::vector<calibrate::FrameReport> WithCalibrationOutcome(std::vector<calibrate::FrameReport> reports,
                                                            const calibrate::CalibrationResult& result,
                                                            const std::vector<int>& frame_of_report) {
-  std::vector<calibrate::FrameReport> out = reports;
+  std::vector<calibrate::FrameReport> out = std::move(reports);
   for (size_t i = 0; i < out.size(); ++i) {
     const int k = frame_of_report[i];
     if (k < 0) continue;
@@ -232,7 +232,7 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
                                               : options.calibration.distortion_degree;
   if (out.model_selection) out.warnings.insert(out.warnings.end(), out.model_selection->warnings.begin(),
                                                out.model_selection->warnings.end());
-  out.reports = WithCalibrationOutcome(identified, out.calibration, out.frame_of_report);
+  out.reports = WithCalibrationOutcome(std::move(identified), out.calibration, out.frame_of_report);
   if (options.analyses) {
     if (out.distortion_degree < 1) {
       out.warnings.push_back("analyses skipped: they need distortion degree >= 1");
@@ -266,7 +266,7 @@ std::vector<std::string> WriteRunOutputs(const RunResult& r, const std::string& 
   MakeDirectories(out_dir);
   WriteFileAtomic(out_dir + "/calibration.json", r.CalibrationJson(provenance).dump(2) + "\n");
   WriteFileAtomic(out_dir + "/frames.csv", calibrate::FramesCsv(r.reports));
-  WriteFileAtomic(out_dir + "/stars.csv", calibrate::StarsCsv(r.reports, &r.calibration, r.frame_of_report));
+  calibrate::WriteStarsCsv(out_dir + "/stars.csv", r.reports, &r.calibration, r.frame_of_report);
   std::vector<std::string> written = {"calibration.json", "frames.csv", "stars.csv"};
   SeriesMasks masks = r.masks;
   if (WriteHotPixelsCsv(out_dir, &masks)) written.push_back("hot_pixels.csv");

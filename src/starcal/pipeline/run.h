@@ -64,8 +64,8 @@ struct CalibrationOptions {
   // refraction estimate for frames without a site); sigma_floor_px, pixel_phase_harmonics and
   // refraction must then be left at their defaults.
   bool select_ground_models = false;
-  // With select_degree: threads of the selection's cross-validation folds (the choice does not
-  // depend on it).
+  // Threads of the selection's cross-validation folds and of the joint fit's per-frame sums
+  // (results do not depend on it).
   int selection_threads = 1;
   bool IsValid(std::string* error) const;
 };
@@ -132,8 +132,9 @@ Calibrator MakeCalibrator(const CalibrationOptions& options, const series::Manif
                           std::shared_ptr<std::optional<calibrate::ModelSelection>> first_selection = nullptr);
 
 // The identification reports with the calibration's outcome per frame (solution; status
-// "rejected" with the reason for frames the fit did not use).
-std::vector<calibrate::FrameReport> WithCalibrationOutcome(const std::vector<calibrate::FrameReport>& reports,
+// "rejected" with the reason for frames the fit did not use); pass them with std::move when
+// they are not needed after (a long series' reports hold every identified star).
+std::vector<calibrate::FrameReport> WithCalibrationOutcome(std::vector<calibrate::FrameReport> reports,
                                                            const calibrate::CalibrationResult& result,
                                                            const std::vector<int>& frame_of_report);
 

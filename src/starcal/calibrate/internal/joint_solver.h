@@ -1,6 +1,6 @@
 #pragma once
 // Internal to the calibrate module: the solver behind CalibrateJoint (joint_calibration.h).
-// One Ceres problem over all frames: per-series intrinsics, one gauge-fixed distortion (plus the
+// One least-squares problem over all frames (solved in joint_solver_solve.cc): per-series intrinsics, one gauge-fixed distortion (plus the
 // optional pixel-phase coefficients, pixel_phase.h) shared by all frames, one attitude per frame,
 // and optionally one refraction law with its zenith (refraction_model.h).
 #include <ceres/ceres.h>
@@ -31,6 +31,19 @@
 
 namespace starcal::calibrate::internal {
 
+// Frames by address: a series, or a subset of it, without copies.
+using FrameRefs = std::vector<const CalibrationFrame*>;
+inline FrameRefs FrameRefsOf(const std::vector<CalibrationFrame>& frames) {
+  FrameRefs refs;
+  refs.reserve(frames.size());
+  for (const auto& f : frames) refs.push_back(&f);
+  return refs;
+}
+
+// CalibrateJoint (joint_calibration.h) on frames by address.
+CalibrationResult CalibrateJointOn(const FrameRefs& frames, const camera::SensorGeometry& sensor,
+                                   double nominal_focal_length_mm, const JointOptions& options);
+
 // One star prepared for the solver.
 constexpr double kStandardRefractionArcsec = 58.0;     // A at sea level, 15 C (start value)
 constexpr double kMaxSearchJacobianEntries = 6e7;     // dense zenith-search Jacobian limit
@@ -51,8 +64,13 @@ class JointSolver {
 
   JointSolver(const std::vector<CalibrationFrame>& frames, const camera::SensorGeometry& sensor,
               double f0, const JointOptions& options)
+      : JointSolver(FrameRefsOf(frames), sensor, f0, options) {}
+  // The frames by address (a subset of a series without copying it: the cross-validation folds);
+  // they must outlive the solver.
+  JointSolver(const FrameRefs& frames, const camera::SensorGeometry& sensor, double f0, const JointOptions& options)
       : frames_(frames), sensor_(sensor), options_(options) {
-    for (const auto& fr : frames) {
+    for (const CalibrationFrame* frp : frames) {
+      const CalibrationFrame& fr = *frp;
       if (!series_index_.count(fr.series)) {
         const int k = static_cast<int>(series_names_.size());
         series_index_[fr.series] = options.intrinsics_per_series ? k : 0;
@@ -65,13 +83,16 @@ class JointSolver {
     quats_.resize(frames.size());
     frame_used_.assign(frames.size(), true);
     for (size_t i = 0; i < frames.size(); ++i) {
-      const Eigen::Quaterniond q = frames[i].cam_from_icrs.normalized();
+      const Eigen::Quaterniond q = frames[i]->cam_from_icrs.normalized();
       quats_[i] = {q.w(), q.x(), q.y(), q.z()};
     }
     sigma_known_ = true;
+    size_t total = 0;
+    for (const CalibrationFrame* fr : frames) total += fr->stars.size();
+    stars_.reserve(total);
     for (size_t i = 0; i < frames.size(); ++i)
-      for (size_t j = 0; j < frames[i].stars.size(); ++j) {
-        const auto& o = frames[i].stars[j];
+      for (size_t j = 0; j < frames[i]->stars.size(); ++j) {
+        const auto& o = frames[i]->stars[j];
         PreparedStar p;
         p.frame = static_cast<int>(i);
         p.star = static_cast<int>(j);
@@ -79,11 +100,10 @@ class JointSolver {
         p.sigma_mm = StarSigmaMm(o.sigma_px, sensor.pixel_pitch_um, options.sigma_floor_px, options.default_sigma_um);
         if (!(o.sigma_px > 0)) sigma_known_ = false;
         stars_.push_back(p);
-        directions_.push_back(o.direction_icrs);
       }
     frame_first_star_.assign(frames.size() + 1, 0);
-    for (size_t i = 0; i < frames.size(); ++i) frame_first_star_[i + 1] = frame_first_star_[i] + frames[i].stars.size();
-    for (const auto& fr : frames) series_of_frame_.push_back(series_index_.at(fr.series));
+    for (size_t i = 0; i < frames.size(); ++i) frame_first_star_[i + 1] = frame_first_star_[i] + frames[i]->stars.size();
+    for (const CalibrationFrame* fr : frames) series_of_frame_.push_back(series_index_.at(fr->series));
     norm_radius_mm_ = sensor.NormalisationRadiusMm();
   }
 
@@ -168,6 +188,11 @@ class JointSolver {
   }
   std::vector<std::array<double, 3>>& intrinsics() { return intrinsics_; }
   const std::vector<double>& coeffs() const { return coeffs_; }
+  // Sets frame i's attitude (a start other than its cam_from_icrs).
+  void SetAttitude(size_t i, const Eigen::Quaterniond& q) {
+    const Eigen::Quaterniond u = q.normalized();
+    quats_[i] = {u.w(), u.x(), u.y(), u.z()};
+  }
   // The current attitude of frame i.
   Eigen::Quaterniond Attitude(size_t i) const {
     return Eigen::Quaterniond(quats_[i][0], quats_[i][1], quats_[i][2], quats_[i][3]).normalized();
@@ -193,59 +218,7 @@ class JointSolver {
   // Residuals (um) of every star with the best pinhole model (no distortion): per-series
   // x0, y0, f and per-frame attitudes, alternating per-frame attitude fits and a linear fit
   // of x0, y0, f, started from the current solution; NaN for stars of unused frames.
-  std::vector<Eigen::Vector2d> PinholeResidualsUm() const {
-    std::vector<std::array<double, 4>> quats = quats_;
-    std::vector<std::array<double, 3>> intr = intrinsics_;
-    const size_t nf = frames_.size();
-    std::vector<std::vector<size_t>> stars_of(nf);
-    for (size_t k = 0; k < stars_.size(); ++k)
-      if (stars_[k].used && frame_used_[stars_[k].frame]) stars_of[stars_[k].frame].push_back(k);
-    auto rotation = [&](size_t i) {
-      return Eigen::Quaterniond(quats[i][0], quats[i][1], quats[i][2], quats[i][3]).normalized();
-    };
-    for (int round = 0; round < 4; ++round) {
-      for (size_t i = 0; i < nf; ++i) {
-        if (stars_of[i].size() < 3) continue;
-        FrameFitInput in;
-        for (size_t k : stars_of[i]) {
-          in.measured_mm.push_back(stars_[k].measured_mm);
-          in.directions_icrs.push_back(Direction(k));
-          in.sigma_mm.push_back(stars_[k].sigma_mm);
-        }
-        const auto& si = intr[series_index_.at(frames_[i].series)];
-        const FrameFitResult fit = FitFrame(in, rotation(i), si[0], si[1], si[2], false, false);
-        if (fit.ok) quats[i] = {fit.cam_from_icrs.w(), fit.cam_from_icrs.x(), fit.cam_from_icrs.y(), fit.cam_from_icrs.z()};
-      }
-      std::vector<Eigen::Matrix3d> ata(intr.size(), Eigen::Matrix3d::Zero());
-      std::vector<Eigen::Vector3d> atb(intr.size(), Eigen::Vector3d::Zero());
-      for (size_t i = 0; i < nf; ++i) {
-        const Eigen::Matrix3d r = rotation(i).toRotationMatrix();
-        const int s = series_index_.at(frames_[i].series);
-        for (size_t k : stars_of[i]) {
-          const Eigen::Vector3d v = r * Direction(k);
-          const double w = 1.0 / (stars_[k].sigma_mm * stars_[k].sigma_mm);
-          // u = u0 + f X/Z and v = v0 + f Y/Z: linear in (u0, v0, f).
-          const Eigen::Vector3d ju(1, 0, v.x() / v.z()), jv(0, 1, v.y() / v.z());
-          ata[s] += w * (ju * ju.transpose() + jv * jv.transpose());
-          atb[s] += w * (ju * stars_[k].measured_mm.x() + jv * stars_[k].measured_mm.y());
-        }
-      }
-      for (size_t s = 0; s < intr.size(); ++s) {
-        if (ata[s].determinant() <= 0) continue;
-        const Eigen::Vector3d x = ata[s].ldlt().solve(atb[s]);
-        intr[s] = {x[0], x[1], x[2]};
-      }
-    }
-    std::vector<Eigen::Vector2d> out(stars_.size(), Eigen::Vector2d::Constant(NAN));
-    for (size_t k = 0; k < stars_.size(); ++k) {
-      const auto& p = stars_[k];
-      if (!frame_used_[p.frame]) continue;
-      const auto& si = intr[series_index_.at(frames_[p.frame].series)];
-      const Eigen::Vector3d v = rotation(p.frame) * Direction(k);
-      out[k] = (p.measured_mm - Eigen::Vector2d(si[0], si[1]) - si[2] * v.head<2>() / v.z()) * 1e3;
-    }
-    return out;
-  }
+  std::vector<Eigen::Vector2d> PinholeResidualsUm() const;  // joint_solver_finish.cc
 
   std::vector<PreparedStar> stars_;  // in frame order: frame i's stars are [frame_first_star_[i], [i + 1])
   std::vector<bool> frame_used_;
@@ -292,7 +265,7 @@ class JointSolver {
                                               p.measured_mm.y() / norm_radius_mm_, fx);
     std::copy(fx, fx + num_terms_, fy);
     if (!num_harmonics_) return;
-    const Eigen::Vector2d& px = frames_[p.frame].stars[p.star].measured_px;
+    const Eigen::Vector2d& px = frames_[p.frame]->stars[p.star].measured_px;
     double basis[kMaxHarmonics + 1];
     PixelPhaseCorrection::Basis(px.x(), num_harmonics_, basis);
     std::copy(basis, basis + num_harmonics_, fx + num_terms_);
@@ -329,7 +302,11 @@ class JointSolver {
   }
 
   // Star k's direction at the current refraction estimate (ICRS axes).
-  const Eigen::Vector3d& Direction(size_t k) const { return refraction_active_ ? refracted_[k] : directions_[k]; }
+  const Eigen::Vector3d& Direction(size_t k) const { return refraction_active_ ? refracted_[k] : CatalogueDirection(k); }
+  // Star k's unrefracted (geocentric apparent) direction, ICRS axes: its frame's, not copied.
+  const Eigen::Vector3d& CatalogueDirection(size_t k) const {
+    return frames_[stars_[k].frame]->stars[stars_[k].star].direction_icrs;
+  }
 
   // Columns of the shared camera parameters in the solver's tangent space (joint_solver_solve.cc):
   // per series [u0, v0, f] (3 each), the free coefficients (nc: distortion, then pixel phase),
@@ -385,7 +362,7 @@ class JointSolver {
     if (!refraction_active_) return;
     const RefractionEstimate est = Refraction();
     refracted_.resize(stars_.size());
-    for (size_t k = 0; k < stars_.size(); ++k) refracted_[k] = est.Apply(directions_[k]);
+    for (size_t k = 0; k < stars_.size(); ++k) refracted_[k] = est.Apply(CatalogueDirection(k));
   }
 
   // Marks stars beyond the threshold (robust sigma of whitened residuals) as unused; true if
@@ -413,7 +390,7 @@ class JointSolver {
     return changed;
   }
 
-  const std::vector<CalibrationFrame>& frames_;
+  FrameRefs frames_;
   std::vector<size_t> frame_first_star_;  // per frame, and one past the last
   camera::SensorGeometry sensor_;
   JointOptions options_;
@@ -434,7 +411,6 @@ class JointSolver {
   mutable std::vector<double> mapped_for_;
   double norm_radius_mm_ = 1.0;
   bool sigma_known_ = true;
-  std::vector<Eigen::Vector3d> directions_;  // per star: unrefracted direction (ICRS axes)
   std::vector<Eigen::Vector3d> refracted_;   // per star: direction at the current refraction (when active)
   bool refraction_active_ = false;
   bool solved_ = false;  // a solve has run: the current solution is a converged fit
@@ -442,50 +418,7 @@ class JointSolver {
   std::array<double, 2> refraction_ab_ = {0, 0};  // A, B (rad)
 
   // The linearised problem around the current solution and the zenith search on it.
-  ZenithSearchResult SearchForZenith() const {
-    std::vector<int> column_of_frame(frames_.size(), -1);
-    int m = 0;
-    for (size_t i = 0; i < frames_.size(); ++i)
-      if (frame_used_[i]) {
-        column_of_frame[i] = m;
-        m += 3;
-      }
-    const int intrinsics_col = m;
-    const int nc = degree_ > 0 ? num_free_ : 0;
-    m += 3 * static_cast<int>(intrinsics_.size()) + nc;
-    std::vector<size_t> used;
-    for (size_t k = 0; k < stars_.size(); ++k)
-      if (stars_[k].used && frame_used_[stars_[k].frame]) used.push_back(k);
-    if (static_cast<double>(2 * used.size()) * m > kMaxSearchJacobianEntries)
-      throw SolveError(fmt::format("refraction: {} stars x {} parameters is too large for the zenith search; "
-                                   "give a zenith start", used.size(), m));
-    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(2 * used.size(), m);
-    Eigen::VectorXd r(2 * used.size());
-    std::vector<ZenithSearchStar> search_stars;
-    RefreshMappedCoefficients();
-    const CameraColumns columns = Columns();
-    StarLinearization lin;
-    std::vector<double> rows(2 * std::max(nc, 1));
-    for (size_t row = 0; row < used.size(); ++row) {
-      const size_t k = used[row];
-      const auto& p = stars_[k];
-      const int s = series_index_.at(frames_[p.frame].series);
-      Linearize(k, columns, &lin);
-      r.segment<2>(2 * row) = lin.r;
-      j.block<2, 3>(2 * row, column_of_frame[p.frame]) = lin.j_rotation;
-      j.block<2, 3>(2 * row, intrinsics_col + 3 * s) = lin.j_intrinsics;
-      if (nc) {
-        RowsFromFeatures(lin.fx, lin.fy, rows.data());
-        j.block(2 * row, m - nc, 2, nc) =
-            Eigen::Map<const Eigen::Matrix<double, 2, Eigen::Dynamic, Eigen::RowMajor>>(rows.data(), 2, nc) * lin.row_scale;
-      }
-      const auto& q = quats_[p.frame];
-      search_stars.push_back({directions_[k], Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix(),
-                              intrinsics_[s][2], p.sigma_mm});
-    }
-    return SearchZenith(search_stars, r, j, options_.refraction.min_elevation_deg * kDegToRad,
-                        options_.refraction.search_points);
-  }
+  ZenithSearchResult SearchForZenith() const;  // joint_normal_equations.cc
 };
 
 }  // namespace starcal::calibrate::internal
