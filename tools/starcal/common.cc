@@ -105,7 +105,7 @@ catalog::Catalog LoadCatalogFor(const series::Manifest& manifest, bool quiet) {
 void WriteFrameTables(const std::string& out_dir, const std::vector<calibrate::FrameReport>& reports,
                       const calibrate::CalibrationResult* result, const std::vector<int>& frame_of_report) {
   WriteFileAtomic(out_dir + "/frames.csv", calibrate::FramesCsv(reports));
-  WriteFileAtomic(out_dir + "/stars.csv", calibrate::StarsCsv(reports, result, frame_of_report));
+  calibrate::WriteStarsCsv(out_dir + "/stars.csv", reports, result, frame_of_report);
 }
 
 void RequireIdentifiedFrame(const std::vector<calibrate::FrameReport>& reports, const std::string& manifest_path) {

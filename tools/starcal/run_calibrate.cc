@@ -1,7 +1,6 @@
 // starcal calibrate / run / attitude: identify, calibrate (stepwise or joint), write outputs.
 #include <cmath>
 #ifdef __GLIBC__
-#include <malloc.h>
 #endif
 #include <cstdio>
 #include <optional>
@@ -157,14 +156,6 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   const pipeline::RunOptions options = MakeRunOptions(a, full_run);
   const series::Manifest m = ReadManifestForCommand(a.manifest);
   pipeline::CheckRunMemory(m, options.memory_budget_bytes);  // before the catalogue (Run checks it too)
-#ifdef __GLIBC__
-  // Each joint-fit solve allocates its Jacobian afresh (~20 MB for 72 frames x 300 stars); by
-  // default glibc maps such blocks from and returns them to the kernel, and page-faulting them
-  // in again cost ~7 % of a 72-frame calibrate's CPU time. Keep freed memory in the heap from
-  // here on (not before: reading a 100,000-frame manifest then peaked at 282 MB instead of 134).
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
-#endif
   pipeline::MakeCalibrator(options.calibration, m, series::StartingFocalLengthMm(m.camera));  // refuses what the manifest rules out
   pipeline::CheckDetectionOptionsApply(m, options.identify);
   const std::optional<sim::Truth> truth = a.truth.empty() ? std::nullopt : std::optional(sim::ReadTruth(a.truth));
@@ -252,11 +243,11 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
       sig2 += f.attitude_sigma_rad.cwiseAbs2();
       ++used;
     }
-    std::vector<Eigen::Vector2d> used_px;
-    for (const auto& st : result.stars)
-      if (st.used) used_px.push_back(frames[st.frame].stars[st.star].measured_px);
     const analysis::FillGrid grid;
-    const double kf = analysis::FieldFill(analysis::CellsOfPoints(sensor, grid, used_px), grid);
+    analysis::CellCollector cells(sensor, grid);
+    for (const auto& st : result.stars)
+      if (st.used) cells.Add(frames[st.frame].stars[st.star].measured_px);
+    const double kf = analysis::FieldFill(cells.Cells(), grid);
     const Eigen::Vector3d sig = used ? Eigen::Vector3d((sig2 / used).cwiseSqrt() * kRadToArcsec) : Eigen::Vector3d::Zero();
     std::printf("  attitude 1-sigma per frame (x, y, z) = (%.4f, %.4f, %.4f)\"; field fill K_f = %.3f (%dx%d cells)\n",
                 sig.x(), sig.y(), sig.z(), kf, grid.cols, grid.rows);

@@ -38,16 +38,26 @@ int CellOfPixel(const camera::SensorGeometry& sensor, const FillGrid& grid, cons
   return r * grid.cols + c;
 }
 
+CellCollector::CellCollector(const camera::SensorGeometry& sensor, const FillGrid& grid)
+    : sensor_(sensor), grid_(grid), hit_(static_cast<size_t>(std::max(0, grid.cols * grid.rows)), false) {}
+
+void CellCollector::Add(const Eigen::Vector2d& px) {
+  const int c = CellOfPixel(sensor_, grid_, px);
+  if (c >= 0 && static_cast<size_t>(c) < hit_.size()) hit_[c] = true;
+}
+
+std::vector<int> CellCollector::Cells() const {
+  std::vector<int> cells;
+  for (size_t c = 0; c < hit_.size(); ++c)
+    if (hit_[c]) cells.push_back(static_cast<int>(c));
+  return cells;
+}
+
 std::vector<int> CellsOfPoints(const camera::SensorGeometry& sensor, const FillGrid& grid,
                                const std::vector<Eigen::Vector2d>& points_px) {
-  std::vector<int> cells;
-  for (const auto& p : points_px) {
-    const int c = CellOfPixel(sensor, grid, p);
-    if (c >= 0) cells.push_back(c);
-  }
-  std::sort(cells.begin(), cells.end());
-  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-  return cells;
+  CellCollector cells(sensor, grid);
+  for (const auto& p : points_px) cells.Add(p);
+  return cells.Cells();
 }
 
 double FieldFill(const std::vector<int>& cells, const FillGrid& grid) {

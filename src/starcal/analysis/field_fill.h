@@ -20,6 +20,21 @@ struct FillGrid {
 // Cell index (row * cols + col) of a pixel position, or -1 when outside the sensor.
 int CellOfPixel(const camera::SensorGeometry& sensor, const FillGrid& grid, const Eigen::Vector2d& px);
 
+// The distinct cells hit by points added one at a time (a series' millions of stars without
+// collecting their positions first). Keeps a reference to `sensor`.
+class CellCollector {
+ public:
+  CellCollector(const camera::SensorGeometry& sensor, const FillGrid& grid);
+  void Add(const Eigen::Vector2d& px);
+  // The cells hit, ascending.
+  std::vector<int> Cells() const;
+
+ private:
+  const camera::SensorGeometry& sensor_;
+  FillGrid grid_;
+  std::vector<bool> hit_;
+};
+
 // Sorted distinct cells touched by the points (px) of one frame.
 std::vector<int> CellsOfPoints(const camera::SensorGeometry& sensor, const FillGrid& grid,
                                const std::vector<Eigen::Vector2d>& points_px);

@@ -200,17 +200,15 @@ std::vector<CandidateScore> CrossValidateDegrees(const std::vector<CalibrationFr
       sums[c].push_back(pool.Submit<HeldOutSum>([&, d, k, start, secs = fold_seconds[c]] {
         const auto tk = Clock::now();
         const internal::FrameRefs& training = folds.training[k];
-        std::vector<size_t> kept;  // indices into `all`'s stars, in the training solver's order
-        std::vector<size_t> training_index;  // into `frames`
+        internal::JointSolver fold(training, sensor, f0, m.refraction ? jo : warm);
+        if (fold.intrinsics().size() == start->intrinsics.size()) fold.intrinsics() = start->intrinsics;
+        // The training frames in order, and their stars (`all`'s, in the training solver's order).
+        size_t t = 0, star = 0;
         for (size_t i = 0; i < frames.size(); ++i)
           if (static_cast<int>(i) % k_folds != k) {
-            training_index.push_back(i);
-            for (size_t j = first_star[i]; j < first_star[i + 1]; ++j) kept.push_back(j);
+            fold.SetAttitude(t++, start->attitudes[i]);
+            for (size_t j = first_star[i]; j < first_star[i + 1]; ++j) fold.stars_[star++].used = start->used[j];
           }
-        internal::JointSolver fold(training, sensor, f0, m.refraction ? jo : warm);
-        for (size_t t = 0; t < training_index.size(); ++t) fold.SetAttitude(t, start->attitudes[training_index[t]]);
-        if (fold.intrinsics().size() == start->intrinsics.size()) fold.intrinsics() = start->intrinsics;
-        for (size_t j = 0; j < kept.size(); ++j) fold.stars_[j].used = start->used[kept[j]];
         fold.Fit(d, 0, &start->coeffs);
         if (m.refraction) fold.FitRefraction(0);
         CalibrationResult cal;

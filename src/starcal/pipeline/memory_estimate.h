@@ -2,9 +2,9 @@
 // What calibrating a series will need in memory, estimated before any work, so that a series too
 // large for the machine is refused up front with the memory it would need (issue 18) instead of
 // being killed hours later. Model (docs/performance.md): peak = 40 MiB + 600 bytes per star
-// observation, fitted to the peak RSS of `starcal calibrate` (model selection included) on
-// simulated OG-VT series of 300 stars per frame: 108 MB at 72 frames, 375 MB at 288, 754 MB
-// at 720 (the model gives 120, 353, 820 MB).
+// observation, above the peak RSS of `starcal calibrate` (model selection included) on
+// simulated OG-VT series of ~300 stars per frame: 42 MB at 72 frames, 114 MB at 720, 247 MB at
+// 2000, 1719 MB at 20,000 (the model gives 55, 172, 402, 3364 MB).
 #include <cstdint>
 #include <string>
 

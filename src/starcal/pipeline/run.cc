@@ -1,5 +1,9 @@
 #include "starcal/pipeline/run.h"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include "starcal/pipeline/memory_estimate.h"
 
 #include <cmath>
@@ -104,6 +108,16 @@ bool RunOptions::IsValid(std::string* error) const {
 
 namespace {
 
+// Returns the heap's free pages to the system (glibc). The reports' identified stars and the
+// fit's solvers are freed in the worker threads' arenas, where the main thread's next
+// allocations (the fit; the final fit after the model selection; the stars copied back into the
+// reports after the fit) cannot reuse them.
+void ReturnFreedMemory() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
+}
+
 // The model selection's options: the ground models chosen only when none is given, refraction only
 // without a site, the degree capped by the field fill of the frames' identified stars.
 calibrate::ModelSelectionOptions SelectionOptionsFor(const CalibrationOptions& o, bool has_site,
@@ -113,11 +127,11 @@ calibrate::ModelSelectionOptions SelectionOptionsFor(const CalibrationOptions& o
   s.ground_models = o.select_ground_models;
   s.refraction_allowed = !has_site;
   s.num_threads = o.selection_threads;
-  std::vector<Eigen::Vector2d> px;
-  for (const auto& f : frames)
-    for (const auto& st : f.stars) px.push_back(st.measured_px);
   const analysis::FillGrid grid;
-  s.field_fill = analysis::FieldFill(analysis::CellsOfPoints(sensor, grid, px), grid);
+  analysis::CellCollector cells(sensor, grid);
+  for (const auto& f : frames)
+    for (const auto& st : f.stars) cells.Add(st.measured_px);
+  s.field_fill = analysis::FieldFill(cells.Cells(), grid);
   return s;
 }
 
@@ -155,6 +169,7 @@ Calibrator MakeCalibrator(const CalibrationOptions& o, const series::Manifest& m
           calibrate::SelectJointModel(frames, sensor, focal_start_mm, j, SelectionOptionsFor(o, has_site, sensor, frames));
       const calibrate::JointOptions chosen = s.chosen;
       if (first_selection && !*first_selection) *first_selection = std::move(s);
+      ReturnFreedMemory();
       return calibrate::CalibrateJoint(frames, sensor, focal_start_mm, chosen);
     };
   }
@@ -210,6 +225,11 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
   resolved.camera.parity = out.parity.parity;
   if (hooks.on_identified) hooks.on_identified(identified);
   out.frames = CalibrationFrames(identified, &out.frame_of_report);
+  // Meanwhile only the frames hold the identified stars (a long series would otherwise keep them
+  // twice through the fit); the reports get theirs back with the calibration's outcome.
+  for (size_t i = 0; i < identified.size(); ++i)
+    if (out.frame_of_report[i] >= 0) std::vector<identify::StarObservation>().swap(identified[i].identification.stars);
+  ReturnFreedMemory();  // (those stars were allocated by the identification threads)
   out.focal_start_mm = MeanIdentifiedFocalLengthMm(identified, series::StartingFocalLengthMm(manifest.camera));
   if (!manifest.camera.focal_length_mm) {
     int n_identified = 0;
@@ -228,11 +248,14 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
     out.calibration = calibrator(out.frames);
   }
   out.model_selection = *selection;
+  ReturnFreedMemory();
   out.distortion_degree = out.model_selection ? out.model_selection->chosen.distortion_degree
                                               : options.calibration.distortion_degree;
   if (out.model_selection) out.warnings.insert(out.warnings.end(), out.model_selection->warnings.begin(),
                                                out.model_selection->warnings.end());
   out.reports = WithCalibrationOutcome(std::move(identified), out.calibration, out.frame_of_report);
+  for (size_t i = 0; i < out.reports.size(); ++i)
+    if (out.frame_of_report[i] >= 0) out.reports[i].identification.stars = out.frames[out.frame_of_report[i]].stars;
   if (options.analyses) {
     if (out.distortion_degree < 1) {
       out.warnings.push_back("analyses skipped: they need distortion degree >= 1");
