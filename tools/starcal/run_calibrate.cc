@@ -1,7 +1,9 @@
 // starcal calibrate / run / attitude: identify, calibrate (stepwise or joint), write outputs.
-#include <cmath>
 #ifdef __GLIBC__
+#include <malloc.h>
 #endif
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 
@@ -156,6 +158,18 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   const pipeline::RunOptions options = MakeRunOptions(a, full_run);
   const series::Manifest m = ReadManifestForCommand(a.manifest);
   pipeline::CheckRunMemory(m, options.memory_budget_bytes);  // before the catalogue (Run checks it too)
+#ifdef __GLIBC__
+  // Image frames: their buffers (39 MB for a 20 MP frame) from the heap, and up to 128 MB of
+  // freed memory kept there, so each frame reuses the last one's pages instead of mapping fresh
+  // ones from the kernel, which zeroes them, and faulting them in again (sys time of `calibrate`
+  // on a 12-frame 20 MP FITS series 0.40-0.47 s -> 0.28-0.37 s). Not for detection CSVs, where
+  // the kept memory only adds to the peak (20,000 frames: 1.72 GB without, 1.89 GB with it), nor
+  // before this point (reading a 100,000-frame manifest peaked at 282 MB instead of 134).
+  if (std::any_of(m.frames.begin(), m.frames.end(), [](const series::FrameSpec& f) { return !f.image_path.empty(); })) {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  }
+#endif
   pipeline::MakeCalibrator(options.calibration, m, series::StartingFocalLengthMm(m.camera));  // refuses what the manifest rules out
   pipeline::CheckDetectionOptionsApply(m, options.identify);
   const std::optional<sim::Truth> truth = a.truth.empty() ? std::nullopt : std::optional(sim::ReadTruth(a.truth));
