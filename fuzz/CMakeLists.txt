@@ -45,6 +45,11 @@ starcal_fuzz_target(fuzz_design_grid SOURCES ${_dir}/fuzz_design_grid.cc DEPS st
 starcal_fuzz_target(fuzz_pattern_database SOURCES ${_dir}/fuzz_pattern_database.cc DEPS starcal_identify)
 starcal_fuzz_target(fuzz_catalog_cache SOURCES ${_dir}/fuzz_catalog_cache.cc DEPS starcal_catalog)
 starcal_fuzz_target(fuzz_resume_cache SOURCES ${_dir}/fuzz_resume_cache.cc DEPS starcal_pipeline)
+# Readers of outside input of `report` and `export` (issue 20): the run folder `report` reads
+# and the report drawn from it, export's frames.csv attitude and its temperature table.
+starcal_fuzz_target(fuzz_report SOURCES ${_dir}/fuzz_report.cc DEPS starcal_report starcal_pipeline)
+starcal_fuzz_target(fuzz_export_frames SOURCES ${_dir}/fuzz_export_frames.cc DEPS starcal_export)
+starcal_fuzz_target(fuzz_temperature_table SOURCES ${_dir}/fuzz_temperature_table.cc DEPS starcal_export)
 add_custom_target(fuzz_all DEPENDS ${STARCAL_FUZZ_TARGETS})
 
 # Seed writer for the image corpora (a plain program, no fuzzer runtime).

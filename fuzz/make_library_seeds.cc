@@ -1,8 +1,10 @@
 // Writes the seed corpora of the fuzz targets whose inputs starcal itself writes (committed in
 // fuzz/corpus/<target>/; rerun after a format change): map's calibration + CSV inputs, truth.json,
-// the design grid, the pattern-database and catalogue cache files and the resume cache, each
-// through the library's own writers (camera::ToJson, CsvWriter, PatternDatabase::Save,
-// EncodeCatalogCache, pipeline::FrameReportToJson) on small made-up cameras and skies.
+// the design grid, the pattern-database and catalogue cache files, the resume cache, the files
+// of a run folder `report` reads, export's frames.csv and temperature block, each through the
+// library's own writers (camera::ToJson, CsvWriter, PatternDatabase::Save, EncodeCatalogCache,
+// pipeline::FrameReportToJson, calibrate::CalibrationJson / FramesCsv / StarsCsv,
+// pipeline::AccuracyJson, analysis::TemperatureModelJson) on small made-up cameras and skies.
 // Usage: fuzz_make_library_seeds <corpus folder>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fuzz_support.h"
+#include "report_run_folder.h"
 #include "starcal/analysis/colour_model.h"
 #include "starcal/analysis/distortion_maps.h"
 #include "starcal/analysis/temperature.h"
@@ -241,6 +244,36 @@ void ResumeCacheSeeds() {
   Put("fuzz_resume_cache", "batch.json", file({failed, r}));
 }
 
+// fuzz_report: one seed per file of the run folder ("<name>\n<content>", fuzz_report.cc).
+void ReportSeeds() {
+  for (const auto& [name, text] : fuzz::ReportRunFolder()) {
+    std::string seed = name;
+    for (char& c : seed)
+      if (c == '/' || c == '.') c = '_';
+    Put("fuzz_report", seed + ".txt", name + "\n" + text);
+  }
+}
+
+// fuzz_export_frames: "<--frame-id>\n<frames.csv>" (fuzz_export_frames.cc), the run folder's
+// three-frame frames.csv with a frame chosen, and its one-frame form with none.
+void ExportFramesSeeds() {
+  std::string frames;
+  for (const auto& [name, text] : fuzz::ReportRunFolder())
+    if (name == "frames.csv") frames = text;
+  Put("fuzz_export_frames", "three_frames.txt", "f001\n" + frames);
+  const size_t second_row = frames.find('\n', frames.find('\n') + 1);
+  Put("fuzz_export_frames", "one_frame.txt", "\n" + frames.substr(0, second_row + 1));
+}
+
+// fuzz_temperature_table: calibration.json with a polynomial temperature law (sensor T4, valid
+// over [10, 30] C), with the type "none" block CalibrationJson writes, and with no block.
+void TemperatureTableSeeds() {
+  const camera::CameraModel cam = PolynomialCamera();
+  Put("fuzz_temperature_table", "polynomial_law.json", FullCalibration(cam).dump(1) + "\n");
+  Put("fuzz_temperature_table", "none_block.json", fuzz::ReportRunFolder().front().second);
+  Put("fuzz_temperature_table", "no_block.json", camera::ToJson(cam).dump() + "\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -255,5 +288,8 @@ int main(int argc, char** argv) {
   PatternDatabaseSeed();
   CatalogCacheSeed();
   ResumeCacheSeeds();
+  ReportSeeds();
+  ExportFramesSeeds();
+  TemperatureTableSeeds();
   return 0;
 }

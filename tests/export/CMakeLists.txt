@@ -1,6 +1,6 @@
 starcal_test(test_export
   SOURCES polynomial2_test.cc opencv_export_test.cc fits_sip_test.cc c_header_test.cc
-          export_cli_test.cc
+          export_cli_test.cc frame_attitude_test.cc
   DEPS starcal_export)
 # The CLI test runs the starcal program and the C header test runs gcc.
 if(TARGET starcal)

@@ -155,6 +155,36 @@ TEST(CHeaderExport, BadInputs) {
   EXPECT_TRUE(TemperatureTableFromJson(calibration, testing::OgvtBrownConrady(), "cal.json").empty());
 }
 
+// Sensor names that would break the header (a quote or backslash in its string literal, "*/"
+// closing its comment early, a "??/" trigraph, a newline): refused with the file named, and by
+// CHeader itself; an ordinary name with spaces and punctuation is written as it is.
+TEST(CHeaderExport, SensorNamesThatBreakTheHeaderAreRefused) {
+  const camera::CameraModel base = testing::OgvtBrownConrady();
+  nlohmann::json calibration = camera::ToJson(base);
+  calibration["temperature_model"] = {
+      {"type", "polynomial"}, {"sensor", ""}, {"reference_temperature_c", 25.0}, {"valid_range_c", {15.0, 35.0}},
+      {"focal_length_mm", {{"coefficients", {base.focal_length_mm, 1.2e-3}}}},
+      {"principal_point_u_mm", {{"coefficients", {0.0}}}},
+      {"principal_point_v_mm", {{"coefficients", {0.0}}}}};
+  for (const std::string bad : {"T\"4", "T\\4", "T*/ int x; /*", "T??/", "T\n4", "T\xc3\xa9" "4"}) {
+    calibration["temperature_model"]["sensor"] = bad;
+    try {
+      TemperatureTableFromJson(calibration, base, "cal.json");
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.source(), "cal.json");
+      EXPECT_NE(std::string(e.what()).find("'temperature_model.sensor'"), std::string::npos);
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    }
+  }
+  calibration["temperature_model"]["sensor"] = "T4 (board-1, +Z)";
+  TemperatureTable table = TemperatureTableFromJson(calibration, base, "cal.json", 3);
+  EXPECT_NE(CHeader(base, &table, CHeaderOptions()).find("_temperature_sensor[] = \"T4 (board-1, +Z)\";"),
+            std::string::npos);
+  table.sensor = "T*/4";
+  EXPECT_THROW(CHeader(base, &table, CHeaderOptions()), OptionsError);
+}
+
 // A flipped readout parity: the header says so (PARITY_FLIPPED 1, column_sign -1) and, compiled
 // and run, maps pixels as the flipped model does.
 TEST(CHeaderExport, FlippedParityIsCarriedAndTheCompiledHeaderMatchesTheModel) {

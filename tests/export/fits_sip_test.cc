@@ -172,6 +172,25 @@ TEST(FitsSipExport, RejectsPoleAndBadQuaternion) {
   EXPECT_THROW(ComputeSipWcs(model, Eigen::Quaterniond(2, 0, 0, 0), FitsSipOptions()), OptionsError);
 }
 
+// String cards (fuzz_export_frames' finding): a value is printable ASCII of at most 68
+// characters once quotes are doubled, else the header would hold a card cut before its closing
+// quote or bytes FITS forbids.
+TEST(FitsSipExport, StringValuesThatDoNotFitOneCardAreRefused) {
+  const SipWcs wcs = ComputeSipWcs(testing::OgvtBrownConrady(), CamFromIcrsFromPointing(Pointing{1.0, 0.3, 0.2}),
+                                   FitsSipOptions());
+  const std::string longest(68, 'a');
+  const auto cards = ParseCards(FitsSipHeader(wcs, {{"FRAMEID", longest}}, true), true);
+  EXPECT_EQ(cards.at("FRAMEID"), longest);
+  EXPECT_TRUE(FitsStringValueFits(longest));
+  EXPECT_TRUE(FitsStringValueFits(std::string(33, '\'') + "ab"));  // 66 + 2
+  EXPECT_FALSE(FitsStringValueFits(std::string(34, '\'') + "a"));  // 68 + 1
+  EXPECT_FALSE(FitsStringValueFits(longest + "a"));
+  EXPECT_FALSE(FitsStringValueFits("f\xff" "01"));
+  EXPECT_FALSE(FitsStringValueFits("f\n01"));
+  EXPECT_THROW(FitsSipHeader(wcs, {{"FRAMEID", longest + "a"}}, true), OptionsError);
+  EXPECT_THROW(FitsSipHeader(wcs, {{"DATE-OBS", "2016-07-02\t21:00"}}, false), OptionsError);
+}
+
 // A flipped readout parity: CD carries the mirror (its determinant changes sign), and the header,
 // evaluated by the independent TAN-SIP code above, maps pixels as the flipped model + attitude.
 TEST(FitsSipExport, FlippedParityMirrorsCdAndMapsPixelsLikeTheModel) {

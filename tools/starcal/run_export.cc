@@ -8,11 +8,11 @@
 #include "starcal/calibration/calibration.h"
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
-#include "starcal/core/csv.h"
 #include "starcal/core/error.h"
 #include "starcal/core/json_reader.h"
 #include "starcal/export/c_header_export.h"
 #include "starcal/export/fits_sip_export.h"
+#include "starcal/export/frame_attitude.h"
 #include "starcal/export/opencv_export.h"
 #include "starcal/export/temperature_table.h"
 
@@ -21,30 +21,6 @@ namespace {
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// The cam_from_icrs attitude (and time) of one frame of frames.csv.
-Eigen::Quaterniond FrameAttitude(const std::string& frames_csv, const std::string& frame_id,
-                                 std::string* time_utc, std::string* chosen_id) {
-  const CsvTable t = CsvTable::Read(frames_csv);
-  const size_t c_id = t.Column("frame_id");
-  size_t row = t.num_rows();
-  if (frame_id.empty()) {
-    if (t.num_rows() != 1)
-      throw InputError(frames_csv, fmt::format("{} frames; choose one with --frame-id", t.num_rows()));
-    row = 0;
-  } else {
-    for (size_t r = 0; r < t.num_rows(); ++r)
-      if (t.Field(r, c_id) == frame_id) row = r;
-    if (row == t.num_rows()) throw InputError(frames_csv, "no frame with frame_id '" + frame_id + "'");
-  }
-  *chosen_id = t.Field(row, c_id);
-  *time_utc = t.HasColumn("time_utc") ? t.Field(row, t.Column("time_utc")) : "";
-  const Eigen::Quaterniond q(t.Number(row, t.Column("qw")), t.Number(row, t.Column("qx")),
-                             t.Number(row, t.Column("qy")), t.Number(row, t.Column("qz")));
-  if (std::abs(q.norm() - 1.0) > 1e-6)
-    throw InputError(frames_csv + ":" + std::to_string(t.LineOf(row)), "qw, qx, qy, qz is not a unit quaternion");
-  return q.normalized();
 }
 
 }  // namespace
@@ -121,8 +97,9 @@ Command AddExport(CLI::App& app) {
                             opencv.fit_error.projection_max_px, opencv.fit_error.undistortion_max_px);
     } else if (a->format == "fits-sip") {
       if (a->frames_csv.empty()) throw OptionsError("export: --format fits-sip needs --frames-csv");
-      std::string time_utc, frame_id;
-      const Eigen::Quaterniond cam_from_icrs = FrameAttitude(a->frames_csv, a->frame_id, &time_utc, &frame_id);
+      const exports::FrameAttitude frame = exports::ReadFrameAttitude(a->frames_csv, a->frame_id);
+      const Eigen::Quaterniond& cam_from_icrs = frame.cam_from_icrs;
+      const std::string &time_utc = frame.time_utc, &frame_id = frame.frame_id;
       const exports::SipWcs wcs = exports::ComputeSipWcs(cam, cam_from_icrs, exports::FitsSipOptions());
       std::map<std::string, std::string> keywords{{"FRAMEID", frame_id}};
       if (!time_utc.empty()) keywords["DATE-OBS"] = time_utc.substr(0, time_utc.find_first_of("Zz"));

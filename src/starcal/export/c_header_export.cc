@@ -57,6 +57,12 @@ std::string List(const std::vector<double>& values) {
 
 }  // namespace
 
+bool CHeaderTextSafe(const std::string& text) {
+  for (char c : text)
+    if (c < 0x20 || c > 0x7e || c == '"' || c == '\\' || c == '*' || c == '?') return false;
+  return true;
+}
+
 bool CHeaderOptions::IsValid(std::string* error) const {
   bool ok = !prefix.empty() && !std::isdigit(static_cast<unsigned char>(prefix[0]));
   for (char c : prefix) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
@@ -75,6 +81,8 @@ std::string CHeader(const camera::CameraModel& model, const TemperatureTable* ta
   if (with_table) {
     if (table->temperatures_c.size() < 2 || table->models.size() != table->temperatures_c.size())
       throw OptionsError("C header export: a temperature table needs >= 2 rows, one model each");
+    if (!CHeaderTextSafe(table->sensor))
+      throw OptionsError("C header export: the sensor name is not printable ASCII without \", \\, * or ?");
     for (size_t k = 0; k < table->models.size(); ++k) {
       const auto& m = table->models[k];
       if (!m.IsValid(&problem)) throw OptionsError("C header export: table row " + std::to_string(k) + ": " + problem);

@@ -29,9 +29,15 @@ struct CHeaderOptions {
   bool IsValid(std::string* error) const;
 };
 
+// True when `text` can be written as it is inside a C string literal and a C comment: printable
+// ASCII (0x20-0x7e) without '"', '\\', '*' or '?' (no closing quote, escape, comment end or
+// trigraph). The table's sensor name must be such a text.
+bool CHeaderTextSafe(const std::string& text);
+
 // The header text. `table` may be null or empty (no temperature function). Throws
-// OptionsError for bad options, an invalid model or a table whose models differ in sensor
-// geometry or whose temperatures are not increasing.
+// OptionsError for bad options, an invalid model, a table whose models differ in sensor
+// geometry or whose temperatures are not increasing, or a sensor name that is not
+// CHeaderTextSafe.
 std::string CHeader(const camera::CameraModel& model, const TemperatureTable* table,
                     const CHeaderOptions& options);
 

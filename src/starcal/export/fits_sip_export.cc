@@ -45,6 +45,15 @@ std::string Comment(const std::string& text) {
 
 }  // namespace
 
+bool FitsStringValueFits(const std::string& text) {
+  size_t quoted = 0;
+  for (char c : text) {
+    if (c < 0x20 || c > 0x7e) return false;
+    quoted += c == '\'' ? 2 : 1;
+  }
+  return quoted <= 68;
+}
+
 bool FitsSipOptions::IsValid(std::string* error) const {
   std::string problem;
   if (inverse_order < 0 || inverse_order > 9) problem = "inverse_order must be 0 (auto) or 1..9";
@@ -185,7 +194,12 @@ std::string FitsSipHeader(const SipWcs& wcs, const std::map<std::string, std::st
   cards.push_back(Card("WCSAXES", "2", "number of WCS axes"));
   cards.push_back(Card("IMAGEW", std::to_string(wcs.naxis1), "image width, px"));
   cards.push_back(Card("IMAGEH", std::to_string(wcs.naxis2), "image height, px"));
-  for (const auto& [key, value] : keywords) cards.push_back(Card(key.substr(0, 8), StringValue(value), ""));
+  for (const auto& [key, value] : keywords) {
+    if (!FitsStringValueFits(value))
+      throw OptionsError("FITS-SIP header: the " + key.substr(0, 8) +
+                         " value is not printable ASCII of at most 68 characters (one FITS card)");
+    cards.push_back(Card(key.substr(0, 8), StringValue(value), ""));
+  }
   cards.push_back(Card("CTYPE1", StringValue("RA---TAN-SIP"), "TAN projection + SIP distortion"));
   cards.push_back(Card("CTYPE2", StringValue("DEC--TAN-SIP"), "TAN projection + SIP distortion"));
   cards.push_back(Card("CUNIT1", StringValue("deg"), ""));

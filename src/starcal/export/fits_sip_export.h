@@ -53,9 +53,14 @@ SipWcs ComputeSipWcs(const camera::CameraModel& model, const Eigen::Quaterniond&
 // The header text: 80-character cards (SIMPLE/NAXIS=0 primary header of a data-less file, the
 // WCS keywords, A/B/AP/BP, comments), ending with END and padded to a 2880-byte block.
 // newline_separated: one card per line (text form); else a FITS file padded to 2880 bytes.
-// `keywords` adds string cards (e.g. DATE-OBS, FRAMEID); keys are up to 8 characters.
+// `keywords` adds string cards (e.g. DATE-OBS, FRAMEID); keys are up to 8 characters. Throws
+// OptionsError for a value that is not a FitsStringValueFits one.
 std::string FitsSipHeader(const SipWcs& wcs, const std::map<std::string, std::string>& keywords,
                           bool newline_separated);
+
+// True when `text` can be a FITS string value on one 80-character card: printable ASCII
+// (0x20-0x7e) only, at most 68 characters once each quote is doubled (FITS 4.0, sec. 4.2.1.1).
+bool FitsStringValueFits(const std::string& text);
 
 // ICRS unit vector of a 0-based pixel according to the SIP forward polynomials, by the
 // equations above (used to measure the export; the tests use their own implementation).

@@ -13,6 +13,9 @@ TemperatureTable TemperatureTableFromJson(const nlohmann::json& calibration, con
   const TemperatureLaw law = TemperatureLaw::FromJson(calibration["temperature_model"], source);
   if (!law.in_model) return table;
   if (!(law.max_c > law.min_c)) throw InputError(source, "'temperature_model.valid_range_c' must have max > min");
+  if (!CHeaderTextSafe(law.sensor))
+    throw InputError(source, "'temperature_model.sensor' is not printable ASCII without \", \\, * or ? (it is "
+                             "written into the C header's string and comments)");
   table.sensor = law.sensor;
   for (int k = 0; k < samples; ++k) {
     const double t = law.min_c + (law.max_c - law.min_c) * k / (samples - 1);

@@ -15,7 +15,8 @@ namespace starcal::exports {
 // Samples calibration["temperature_model"] at `samples` (>= 2) evenly spaced temperatures over
 // its valid_range_c. Returns an empty table when
 // the block is absent or of type "none". `model` is the camera read from the same JSON.
-// Throws InputError(source, ...) for a malformed block.
+// Throws InputError(source, ...) for a malformed block or a sensor name that is not
+// CHeaderTextSafe (c_header_export.h).
 TemperatureTable TemperatureTableFromJson(const nlohmann::json& calibration,
                                           const camera::CameraModel& model,
                                           const std::string& source, int samples = 11);
