@@ -304,8 +304,14 @@ Truth ReadTruth(const std::string& path) {
     t.temperature_reference_c = j.value("temperature_reference_c", 20.0);
     for (const auto& f : j.at("frames")) {
       t.frame_ids.push_back(f.at("id").get<std::string>());
+      // (a const json's operator[] does not check the index: the size is checked first)
       const auto& q = f.at("cam_from_icrs");
-      t.cam_from_icrs.emplace_back(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>());
+      const std::string key = "frames[" + std::to_string(t.cam_from_icrs.size()) + "].cam_from_icrs";
+      if (!q.is_array() || q.size() != 4) throw InputError(path, key + " must be an array of 4 numbers (qw, qx, qy, qz)");
+      const Eigen::Quaterniond cam_from_icrs(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>());
+      if (!cam_from_icrs.coeffs().allFinite() || std::abs(cam_from_icrs.norm() - 1.0) > 1e-6)
+        throw InputError(path, key + " is not a unit quaternion");
+      t.cam_from_icrs.push_back(cam_from_icrs);
       t.focal_length_mm.push_back(f.at("focal_length_mm").get<double>());
     }
   } catch (const json::exception& e) {

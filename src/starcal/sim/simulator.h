@@ -141,6 +141,8 @@ struct Truth {
   std::vector<Eigen::Quaterniond> cam_from_icrs;
   std::vector<double> focal_length_mm;
 };
+// Throws InputError naming `path` for a file that is not such JSON, a missing or mistyped key,
+// or a cam_from_icrs that is not 4 numbers forming a unit quaternion (to 1e-6).
 Truth ReadTruth(const std::string& path);
 
 }  // namespace starcal::sim
