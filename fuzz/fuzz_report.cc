@@ -74,7 +74,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     try {
       report::ReportOptions options;
       options.plotly_js_path = plotly;
-      // Coarser grids than the defaults (same code, a fifth of the time per input).
+      // Coarser grids than the defaults: the same code, less time per input.
       options.distortion_cols = 9;
       options.distortion_rows = 7;
       options.vector_cells_x = 4;

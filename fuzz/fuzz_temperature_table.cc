@@ -16,8 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fuzz_cameras.h"
 #include "starcal/camera/camera_json.h"
-#include "starcal/camera/polynomial_distortion.h"
 #include "starcal/core/error.h"
 #include "starcal/export/c_header_export.h"
 #include "starcal/export/temperature_table.h"
@@ -28,18 +28,6 @@ using namespace starcal;
 
 void CheckMessage(const Error& e) {
   if (e.what()[0] == '\0') std::abort();
-}
-
-// A 640 x 480 px, 5 um camera with degree-3 distortion (the seeds' camera).
-camera::CameraModel FixedCamera() {
-  using camera::PolynomialDistortion;
-  const int n = PolynomialDistortion::NumTerms(3);
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(2 * n);
-  for (int k = 3; k < n; ++k) {
-    c[k] = 1.5 * std::sin(1.0 + k);
-    c[n + k] = -1.1 * std::cos(0.5 + k);
-  }
-  return camera::CameraModel::Polynomial({640, 480, 5.0}, 25.0, {0.01, -0.02}, 3, c);
 }
 
 // A header that a C compiler reads as starcal meant it: printable ASCII lines, every "/*"
@@ -92,7 +80,7 @@ void TableAndHeader(const nlohmann::json& json, const camera::CameraModel& cam, 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const camera::CameraModel fixed = FixedCamera();
+  static const camera::CameraModel fixed = fuzz::PolynomialCamera();
   const nlohmann::json json = nlohmann::json::parse(data, data + size, nullptr, false);
   if (json.is_discarded()) return 0;
   camera::CameraModel cam = fixed;

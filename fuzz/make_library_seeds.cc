@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fuzz_cameras.h"
 #include "fuzz_support.h"
 #include "report_run_folder.h"
 #include "starcal/analysis/colour_model.h"
@@ -40,17 +41,8 @@ void Put(const std::string& target, const std::string& name, const std::string& 
   std::ofstream(root + "/" + target + "/" + name, std::ios::binary) << bytes;
 }
 
-// A 640 x 480 px, 5 um camera with a few um of degree-3 distortion (fuzz_design_grid's camera).
-camera::CameraModel PolynomialCamera() {
-  using camera::PolynomialDistortion;
-  const int n = PolynomialDistortion::NumTerms(3);
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(2 * n);
-  for (int k = 3; k < n; ++k) {
-    c[k] = 1.5 * std::sin(1.0 + k);
-    c[n + k] = -1.1 * std::cos(0.5 + k);
-  }
-  return camera::CameraModel::Polynomial({640, 480, 5.0}, 25.0, {0.01, -0.02}, 3, c);
-}
+// fuzz_design_grid's camera.
+camera::CameraModel PolynomialCamera() { return fuzz::PolynomialCamera(); }
 
 // A polynomial fit of `coefficients` about x_reference (covariance: 1e-6 of each squared).
 analysis::PolynomialFit Fit(double x_reference, const std::vector<double>& coefficients) {

@@ -12,8 +12,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fuzz_cameras.h"
 #include "starcal/calibrate/calibration_io.h"
-#include "starcal/camera/polynomial_distortion.h"
 #include "starcal/core/csv.h"
 #include "starcal/pipeline/truth_check.h"
 
@@ -21,16 +21,9 @@ namespace starcal::fuzz {
 
 // (path relative to the folder, content) of every file, calibration.json first.
 inline std::vector<std::pair<std::string, std::string>> ReportRunFolder() {
-  using camera::PolynomialDistortion;
-  const int n_terms = PolynomialDistortion::NumTerms(3);
-  Eigen::VectorXd c = Eigen::VectorXd::Zero(2 * n_terms);
-  for (int k = 3; k < n_terms; ++k) {
-    c[k] = 1.5 * std::sin(1.0 + k);
-    c[n_terms + k] = -1.1 * std::cos(0.5 + k);
-  }
   calibrate::CalibrationResult result;
   result.method = "joint";
-  result.camera = camera::CameraModel::Polynomial({640, 480, 5.0}, 25.0, {0.01, -0.02}, 3, c);
+  result.camera = PolynomialCamera();
   result.parameter_names = {"u0_mm", "v0_mm", "f_mm"};
   result.covariance = 1e-8 * Eigen::Matrix3d::Identity();
   result.fit.observations = 9;

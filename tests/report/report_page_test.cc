@@ -82,6 +82,24 @@ TEST(ReportPage, MissingCalibrationNamesTheFile) {
   }
 }
 
+// fuzz_report's finding: a frame_id that is not UTF-8 (byte 0xff) went into the figures' hover
+// text, and nlohmann's dump threw json::type_error (316) out of WriteReport, not a starcal error.
+// Now the page is written with U+FFFD for the bad byte.
+TEST(ReportPage, TextThatIsNotUtf8IsReplacedNotThrown) {
+  const std::string dir = MakeFolder("not_utf8");
+  for (const char* name : {"/frames.csv", "/stars.csv"}) {
+    std::string text = ReadFile(dir + name);
+    for (size_t p = text.find("f2,"); p != std::string::npos; p = text.find("f2,", p + 4)) text.replace(p, 3, "f\xff" "2,");
+    WriteFileAtomic(dir + name, text);
+  }
+  ReportOptions o;
+  o.plotly_js_path = dir + "/analysis/temperature_fit.csv";  // any file without "</script"
+  const ReportSummary s = WriteReport(dir, o);
+  const std::string page = ReadFile(dir + "/report.html");
+  EXPECT_EQ(s.bytes, page.size());
+  EXPECT_NE(page.find("f\xef\xbf\xbd" "2"), std::string::npos);  // U+FFFD in UTF-8
+}
+
 TEST(ReportPage, FiguresNotesAndEscaping) {
   if (!fs::exists(STARCAL_TEST_PLOTLY_JS)) GTEST_SKIP() << "plotly.min.js not installed (scripts/install-js-deps.sh)";
   const std::string dir = MakeFolder("page");

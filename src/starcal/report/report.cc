@@ -50,9 +50,10 @@ std::string FindPlotlyJs(const std::string& explicit_path) {
 
 namespace {
 
-// JSON text safe inside a <script> element ("</" cannot close it).
+// JSON text safe inside a <script> element ("</" cannot close it). Text from the run folder's
+// CSVs that is not UTF-8 is written with U+FFFD in place of its bad bytes (dump would throw).
 std::string ScriptJson(const json& j) {
-  std::string s = j.dump();
+  std::string s = j.dump(-1, ' ', false, json::error_handler_t::replace);
   std::string out;
   out.reserve(s.size());
   for (size_t i = 0; i < s.size(); ++i) {
