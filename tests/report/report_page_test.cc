@@ -10,6 +10,7 @@
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/report/report_inputs.h"
 
 namespace starcal::report {
 namespace {
@@ -98,6 +99,37 @@ TEST(ReportPage, TextThatIsNotUtf8IsReplacedNotThrown) {
   const std::string page = ReadFile(dir + "/report.html");
   EXPECT_EQ(s.bytes, page.size());
   EXPECT_NE(page.find("f\xef\xbf\xbd" "2"), std::string::npos);  // U+FFFD in UTF-8
+}
+
+// Read while writing fuzz_report: a count of frames.csv or a catalog_id of stars.csv outside its
+// type's range was cast to int / long long (UBSan: 1e+300 is outside the range of int). Now an
+// InputError naming the file and line; an empty count is still 0.
+TEST(ReportPage, CountsAndIdsOutOfRangeAreInputErrors) {
+  const std::string dir = MakeFolder("out_of_range");
+  const std::string frames = ReadFile(dir + "/frames.csv"), stars = ReadFile(dir + "/stars.csv");
+  const auto expect_error = [&](const std::string& file, const std::string& from, const std::string& to) {
+    WriteFileAtomic(dir + "/frames.csv", frames);
+    WriteFileAtomic(dir + "/stars.csv", stars);
+    std::string text = ReadFile(dir + "/" + file);
+    ASSERT_NE(text.find(from), std::string::npos) << from;
+    text.replace(text.find(from), from.size(), to);
+    WriteFileAtomic(dir + "/" + file, text);
+    try {
+      ReadReportInputs(dir);
+      ADD_FAILURE() << to;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.source(), dir + "/" + file + ":3") << to;
+    }
+  };
+  expect_error("frames.csv", "400,2,2,1,", "400,2,1e300,1,");   // stars_identified of f2
+  expect_error("frames.csv", "400,2,2,1,", "400,2,2,-1,");      // stars_used
+  expect_error("frames.csv", "400,2,2,1,", "400,2,2.5,1,");
+  expect_error("stars.csv", "f</script>1,12,", "f</script>1,1e30,");  // catalog_id, line 3
+  WriteFileAtomic(dir + "/stars.csv", stars);
+  std::string text = frames;
+  text.replace(text.find("400,2,2,1,"), 10, "400,2,,1,");
+  WriteFileAtomic(dir + "/frames.csv", text);
+  EXPECT_EQ(ReadReportInputs(dir).frames[1].stars_identified, 0);
 }
 
 TEST(ReportPage, FiguresNotesAndEscaping) {

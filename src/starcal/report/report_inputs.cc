@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <unordered_map>
+
+#include <fmt/format.h>
 
 #include "starcal/camera/camera_json.h"
 #include "starcal/core/atomic_file.h"
@@ -20,6 +23,17 @@ namespace fs = std::filesystem;
 double OptionalNumber(const CsvTable& t, size_t row, size_t col) {
   if (t.Field(row, col).empty() || t.Field(row, col) == "nan") return NAN;
   return t.Number(row, col);
+}
+
+// An integer field in [0, max] (empty: 0 when `empty_is_zero`); InputError "<file>:<line>: ..."
+// otherwise (a cast of 1e300 to int would be undefined behaviour).
+long long CountField(const CsvTable& t, size_t row, size_t col, double max, bool empty_is_zero) {
+  if (empty_is_zero && (t.Field(row, col).empty() || t.Field(row, col) == "nan")) return 0;
+  const double v = t.Number(row, col);
+  if (!(v >= 0.0 && v <= max && std::floor(v) == v))
+    throw InputError(t.source() + ":" + std::to_string(t.LineOf(row)),
+                     "'" + t.header()[col] + "' is not an integer from 0 to " + fmt::format("{:.0f}", max));
+  return static_cast<long long>(v);
 }
 
 std::vector<FrameRow> ReadFrames(const std::string& path) {
@@ -49,9 +63,9 @@ std::vector<FrameRow> ReadFrames(const std::string& path) {
     f.status = t.Field(r, c_status);
     f.reason = c_reason != c_status ? t.Field(r, c_reason) : "";
     f.exposure_ms = OptionalNumber(t, r, c_exp);
-    const double ident = OptionalNumber(t, r, c_ident), used = OptionalNumber(t, r, c_used);
-    f.stars_identified = std::isfinite(ident) ? static_cast<int>(ident) : 0;
-    f.stars_used = std::isfinite(used) ? static_cast<int>(used) : 0;
+    const double max_count = std::numeric_limits<int>::max();
+    f.stars_identified = static_cast<int>(CountField(t, r, c_ident, max_count, true));
+    f.stars_used = static_cast<int>(CountField(t, r, c_used, max_count, true));
     f.residual_rms_um = OptionalNumber(t, r, c_rms);
     f.attitude_sigma_arcsec = {OptionalNumber(t, r, c_sx), OptionalNumber(t, r, c_sy),
                                OptionalNumber(t, r, c_sz)};
@@ -79,7 +93,7 @@ std::vector<StarRow> ReadStars(const std::string& path, const std::vector<FrameR
   for (size_t r = 0; r < t.num_rows(); ++r) {
     StarRow s;
     s.frame_id = t.Field(r, c_id);
-    s.catalog_id = static_cast<long long>(t.Number(r, c_cat));
+    s.catalog_id = CountField(t, r, c_cat, 9007199254740992.0, false);  // ids up to 2^53, exact in a double
     s.measured_px = {t.Number(r, c_x), t.Number(r, c_y)};
     s.residual_um = {OptionalNumber(t, r, c_rx), OptionalNumber(t, r, c_ry)};
     s.residual_uncorrected_um = {OptionalNumber(t, r, c_ux), OptionalNumber(t, r, c_uy)};

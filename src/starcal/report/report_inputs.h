@@ -59,7 +59,8 @@ struct ReportInputs {
 };
 
 // Reads an output folder. Throws InputError naming the file for a missing or malformed
-// required file; a malformed optional file becomes a note.
+// required file (a count of frames.csv or a catalog_id of stars.csv that is not an integer
+// from 0 to INT_MAX / 2^53 included); a malformed optional file becomes a note.
 ReportInputs ReadReportInputs(const std::string& dir);
 
 }  // namespace starcal::report
