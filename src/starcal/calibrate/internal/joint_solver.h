@@ -1,6 +1,6 @@
 #pragma once
 // Internal to the calibrate module: the solver behind CalibrateJoint (joint_calibration.h).
-// One Ceres problem over all frames: per-series intrinsics, one gauge-fixed distortion (plus the
+// One least-squares problem over all frames (solved in joint_solver_solve.cc): per-series intrinsics, one gauge-fixed distortion (plus the
 // optional pixel-phase coefficients, pixel_phase.h) shared by all frames, one attitude per frame,
 // and optionally one refraction law with its zenith (refraction_model.h).
 #include <ceres/ceres.h>
@@ -31,6 +31,19 @@
 
 namespace starcal::calibrate::internal {
 
+// Frames by address: a series, or a subset of it, without copies.
+using FrameRefs = std::vector<const CalibrationFrame*>;
+inline FrameRefs FrameRefsOf(const std::vector<CalibrationFrame>& frames) {
+  FrameRefs refs;
+  refs.reserve(frames.size());
+  for (const auto& f : frames) refs.push_back(&f);
+  return refs;
+}
+
+// CalibrateJoint (joint_calibration.h) on frames by address.
+CalibrationResult CalibrateJointOn(const FrameRefs& frames, const camera::SensorGeometry& sensor,
+                                   double nominal_focal_length_mm, const JointOptions& options);
+
 // One star prepared for the solver.
 constexpr double kStandardRefractionArcsec = 58.0;     // A at sea level, 15 C (start value)
 constexpr double kMaxSearchJacobianEntries = 6e7;     // dense zenith-search Jacobian limit
@@ -45,10 +58,19 @@ struct PreparedStar {
 
 class JointSolver {
  public:
+  static constexpr int kMaxHarmonics = 8;                                           // JointOptions::IsValid
+  static constexpr int kMaxFeatures =
+      (camera::PolynomialDistortion::kMaxDegree + 1) * (camera::PolynomialDistortion::kMaxDegree + 2) / 2 + kMaxHarmonics;
+
   JointSolver(const std::vector<CalibrationFrame>& frames, const camera::SensorGeometry& sensor,
               double f0, const JointOptions& options)
+      : JointSolver(FrameRefsOf(frames), sensor, f0, options) {}
+  // The frames by address (a subset of a series without copying it: the cross-validation folds);
+  // they must outlive the solver.
+  JointSolver(const FrameRefs& frames, const camera::SensorGeometry& sensor, double f0, const JointOptions& options)
       : frames_(frames), sensor_(sensor), options_(options) {
-    for (const auto& fr : frames) {
+    for (const CalibrationFrame* frp : frames) {
+      const CalibrationFrame& fr = *frp;
       if (!series_index_.count(fr.series)) {
         const int k = static_cast<int>(series_names_.size());
         series_index_[fr.series] = options.intrinsics_per_series ? k : 0;
@@ -61,13 +83,16 @@ class JointSolver {
     quats_.resize(frames.size());
     frame_used_.assign(frames.size(), true);
     for (size_t i = 0; i < frames.size(); ++i) {
-      const Eigen::Quaterniond q = frames[i].cam_from_icrs.normalized();
+      const Eigen::Quaterniond q = frames[i]->cam_from_icrs.normalized();
       quats_[i] = {q.w(), q.x(), q.y(), q.z()};
     }
     sigma_known_ = true;
+    size_t total = 0;
+    for (const CalibrationFrame* fr : frames) total += fr->stars.size();
+    stars_.reserve(total);
     for (size_t i = 0; i < frames.size(); ++i)
-      for (size_t j = 0; j < frames[i].stars.size(); ++j) {
-        const auto& o = frames[i].stars[j];
+      for (size_t j = 0; j < frames[i]->stars.size(); ++j) {
+        const auto& o = frames[i]->stars[j];
         PreparedStar p;
         p.frame = static_cast<int>(i);
         p.star = static_cast<int>(j);
@@ -75,9 +100,10 @@ class JointSolver {
         p.sigma_mm = StarSigmaMm(o.sigma_px, sensor.pixel_pitch_um, options.sigma_floor_px, options.default_sigma_um);
         if (!(o.sigma_px > 0)) sigma_known_ = false;
         stars_.push_back(p);
-        directions_.push_back(o.direction_icrs);
       }
-    refracted_ = directions_;
+    frame_first_star_.assign(frames.size() + 1, 0);
+    for (size_t i = 0; i < frames.size(); ++i) frame_first_star_[i + 1] = frame_first_star_[i] + frames[i]->stars.size();
+    for (const CalibrationFrame* fr : frames) series_of_frame_.push_back(series_index_.at(fr->series));
     norm_radius_mm_ = sensor.NormalisationRadiusMm();
   }
 
@@ -162,6 +188,11 @@ class JointSolver {
   }
   std::vector<std::array<double, 3>>& intrinsics() { return intrinsics_; }
   const std::vector<double>& coeffs() const { return coeffs_; }
+  // Sets frame i's attitude (a start other than its cam_from_icrs).
+  void SetAttitude(size_t i, const Eigen::Quaterniond& q) {
+    const Eigen::Quaterniond u = q.normalized();
+    quats_[i] = {u.w(), u.x(), u.y(), u.z()};
+  }
   // The current attitude of frame i.
   Eigen::Quaterniond Attitude(size_t i) const {
     return Eigen::Quaterniond(quats_[i][0], quats_[i][1], quats_[i][2], quats_[i][3]).normalized();
@@ -170,11 +201,12 @@ class JointSolver {
   // Unwhitened residual (mm) of star k at the current solution.
   Eigen::Vector2d ResidualMm(size_t k) const {
     const auto& p = stars_[k];
-    const StarCost cost = CostFor(k, 1.0);
-    const double* params[3] = {quats_[p.frame].data(), intrinsics_[series_index_.at(frames_[p.frame].series)].data(),
-                               coeffs_.data()};
+    double fx[kMaxFeatures], fy[kMaxFeatures];
     Eigen::Vector2d r;
-    cost.Evaluate(params, r.data(), nullptr);
+    Eigen::Matrix<double, 2, 3> unused_rotation, unused_intrinsics;
+    StarCost::LinearizeStar(p.measured_mm, Direction(k), 1.0, quats_[p.frame].data(),
+                            intrinsics_[series_of_frame_[p.frame]].data(), DistortionMm(k, fx, fy), &r,
+                            &unused_rotation, &unused_intrinsics);
     return r;
   }
 
@@ -186,195 +218,151 @@ class JointSolver {
   // Residuals (um) of every star with the best pinhole model (no distortion): per-series
   // x0, y0, f and per-frame attitudes, alternating per-frame attitude fits and a linear fit
   // of x0, y0, f, started from the current solution; NaN for stars of unused frames.
-  std::vector<Eigen::Vector2d> PinholeResidualsUm() const {
-    std::vector<std::array<double, 4>> quats = quats_;
-    std::vector<std::array<double, 3>> intr = intrinsics_;
-    const size_t nf = frames_.size();
-    std::vector<std::vector<size_t>> stars_of(nf);
-    for (size_t k = 0; k < stars_.size(); ++k)
-      if (stars_[k].used && frame_used_[stars_[k].frame]) stars_of[stars_[k].frame].push_back(k);
-    auto rotation = [&](size_t i) {
-      return Eigen::Quaterniond(quats[i][0], quats[i][1], quats[i][2], quats[i][3]).normalized();
-    };
-    for (int round = 0; round < 4; ++round) {
-      for (size_t i = 0; i < nf; ++i) {
-        if (stars_of[i].size() < 3) continue;
-        FrameFitInput in;
-        for (size_t k : stars_of[i]) {
-          in.measured_mm.push_back(stars_[k].measured_mm);
-          in.directions_icrs.push_back(refracted_[k]);
-          in.sigma_mm.push_back(stars_[k].sigma_mm);
-        }
-        const auto& si = intr[series_index_.at(frames_[i].series)];
-        const FrameFitResult fit = FitFrame(in, rotation(i), si[0], si[1], si[2], false, false);
-        if (fit.ok) quats[i] = {fit.cam_from_icrs.w(), fit.cam_from_icrs.x(), fit.cam_from_icrs.y(), fit.cam_from_icrs.z()};
-      }
-      std::vector<Eigen::Matrix3d> ata(intr.size(), Eigen::Matrix3d::Zero());
-      std::vector<Eigen::Vector3d> atb(intr.size(), Eigen::Vector3d::Zero());
-      for (size_t i = 0; i < nf; ++i) {
-        const Eigen::Matrix3d r = rotation(i).toRotationMatrix();
-        const int s = series_index_.at(frames_[i].series);
-        for (size_t k : stars_of[i]) {
-          const Eigen::Vector3d v = r * refracted_[k];
-          const double w = 1.0 / (stars_[k].sigma_mm * stars_[k].sigma_mm);
-          // u = u0 + f X/Z and v = v0 + f Y/Z: linear in (u0, v0, f).
-          const Eigen::Vector3d ju(1, 0, v.x() / v.z()), jv(0, 1, v.y() / v.z());
-          ata[s] += w * (ju * ju.transpose() + jv * jv.transpose());
-          atb[s] += w * (ju * stars_[k].measured_mm.x() + jv * stars_[k].measured_mm.y());
-        }
-      }
-      for (size_t s = 0; s < intr.size(); ++s) {
-        if (ata[s].determinant() <= 0) continue;
-        const Eigen::Vector3d x = ata[s].ldlt().solve(atb[s]);
-        intr[s] = {x[0], x[1], x[2]};
-      }
-    }
-    std::vector<Eigen::Vector2d> out(stars_.size(), Eigen::Vector2d::Constant(NAN));
-    for (size_t k = 0; k < stars_.size(); ++k) {
-      const auto& p = stars_[k];
-      if (!frame_used_[p.frame]) continue;
-      const auto& si = intr[series_index_.at(frames_[p.frame].series)];
-      const Eigen::Vector3d v = rotation(p.frame) * refracted_[k];
-      out[k] = (p.measured_mm - Eigen::Vector2d(si[0], si[1]) - si[2] * v.head<2>() / v.z()) * 1e3;
-    }
-    return out;
-  }
+  std::vector<Eigen::Vector2d> PinholeResidualsUm() const;  // joint_solver_finish.cc
 
-  std::vector<PreparedStar> stars_;
+  std::vector<PreparedStar> stars_;  // in frame order: frame i's stars are [frame_first_star_[i], [i + 1])
   std::vector<bool> frame_used_;
   int iterations_ = 0;
   ZenithSearchResult search_;  // the zenith search, when FitRefraction ran one
 
  private:
-  // The cost of star k with the given sigma (mm) at the current degree.
-  StarCost CostFor(size_t k, double sigma_mm) const {
-    const auto& p = stars_[k];
-    return StarCost(p.measured_mm, refracted_[k], sigma_mm,
-                    degree_ > 0 ? rows_.data() + k * 2 * num_free_ : nullptr, num_free_);
-  }
-
   void SetDegree(int degree) {
     degree_ = degree;
-    if (degree > 0) {
-      gauge_ = std::make_unique<camera::GaugeFixedPolynomial>(degree, sensor_);
-      num_dist_ = gauge_->num_free();
-      // The pixel-phase coefficients (px) follow the distortion's in the same block: per star
-      // their rows are the phase basis in um (pitch x sin(2 pi k phi)), x row then y row.
-      const int kp = options_.pixel_phase_harmonics;
-      num_free_ = num_dist_ + 2 * kp;
-      coeffs_.assign(num_free_, 0.0);
-      rows_.assign(stars_.size() * 2 * num_free_, 0.0);
-      std::vector<double> mono(gauge_->num_terms()), dist_rows(2 * num_dist_), basis(kp + 1);
-      for (size_t k = 0; k < stars_.size(); ++k) {
-        camera::PolynomialDistortion::BasisValues(degree, stars_[k].measured_mm.x() / norm_radius_mm_,
-                                                  stars_[k].measured_mm.y() / norm_radius_mm_, mono.data());
-        StarCost::DistortionRows(mono.data(), gauge_->full_from_free(), dist_rows.data());
-        double* row_x = rows_.data() + k * 2 * num_free_;
-        double* row_y = row_x + num_free_;
-        std::copy(dist_rows.begin(), dist_rows.begin() + num_dist_, row_x);
-        std::copy(dist_rows.begin() + num_dist_, dist_rows.end(), row_y);
-        const Eigen::Vector2d& px = frames_[stars_[k].frame].stars[stars_[k].star].measured_px;
-        // The correction is in pixel axes; u runs along -x for a flipped readout (ColumnSign).
-        PixelPhaseCorrection::Basis(px.x(), kp, basis.data());
-        for (int h = 0; h < kp; ++h) row_x[num_dist_ + h] = basis[h] * sensor_.pixel_pitch_um * sensor_.ColumnSign();
-        PixelPhaseCorrection::Basis(px.y(), kp, basis.data());
-        for (int h = 0; h < kp; ++h) row_y[num_dist_ + kp + h] = basis[h] * sensor_.pixel_pitch_um;
-      }
-    } else {
-      gauge_.reset();
-      num_free_ = 0;
-      num_dist_ = 0;
-      rows_.clear();
-      coeffs_.assign(1, 0.0);
+    gauge_.reset();
+    num_free_ = num_dist_ = num_terms_ = num_harmonics_ = 0;
+    coeffs_.assign(1, 0.0);
+    feature_map_x_.resize(0, 0);
+    feature_map_y_.resize(0, 0);
+    mapped_for_.clear();
+    if (degree == 0) return;
+    gauge_ = std::make_unique<camera::GaugeFixedPolynomial>(degree, sensor_);
+    num_dist_ = gauge_->num_free();
+    num_terms_ = gauge_->num_terms();
+    // The pixel-phase coefficients (px) follow the distortion's: their rows are the phase basis
+    // in um (pitch x sin(2 pi k phi)), x row then y row.
+    num_harmonics_ = options_.pixel_phase_harmonics;
+    num_free_ = num_dist_ + 2 * num_harmonics_;
+    coeffs_.assign(num_free_, 0.0);
+    // A star's distortion rows are (fx^T Px, fy^T Py) with its features f = [monomials at the
+    // measured (s, t); phase basis of its pixel x (resp. y)] (StarFeatures): Px, Py hold the
+    // gauge's full_from_free (um per unit of c) and the phase columns. The correction is in pixel
+    // axes; u runs along -x for a flipped readout (ColumnSign).
+    const int nf = num_terms_ + num_harmonics_;
+    feature_map_x_ = Eigen::MatrixXd::Zero(nf, num_free_);
+    feature_map_y_ = Eigen::MatrixXd::Zero(nf, num_free_);
+    feature_map_x_.topLeftCorner(num_terms_, num_dist_) = gauge_->full_from_free().topRows(num_terms_);
+    feature_map_y_.topLeftCorner(num_terms_, num_dist_) = gauge_->full_from_free().bottomRows(num_terms_);
+    for (int h = 0; h < num_harmonics_; ++h) {
+      feature_map_x_(num_terms_ + h, num_dist_ + h) = sensor_.pixel_pitch_um * sensor_.ColumnSign();
+      feature_map_y_(num_terms_ + h, num_dist_ + num_harmonics_ + h) = sensor_.pixel_pitch_um;
     }
   }
 
-  void SolveOnce() {
-    ceres::Problem::Options popts;
-    popts.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-    popts.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(popts);
-    // Frames with too few used stars are left out.
-    std::vector<int> count(frames_.size(), 0);
-    for (const auto& p : stars_)
-      if (p.used) ++count[p.frame];
-    for (size_t i = 0; i < frames_.size(); ++i)
-      frame_used_[i] = count[i] >= options_.min_stars_per_frame;
-    auto* ordering = new ceres::ParameterBlockOrdering;
-    for (size_t k = 0; k < stars_.size(); ++k) {
-      const auto& p = stars_[k];
-      if (!p.used || !frame_used_[p.frame]) continue;
-      ceres::LossFunction* loss = nullptr;
-      if (options_.loss == "huber") loss = new ceres::HuberLoss(options_.loss_scale);
-      else if (options_.loss == "cauchy") loss = new ceres::CauchyLoss(options_.loss_scale);
-      double* q = quats_[p.frame].data();
-      double* in = intrinsics_[series_index_.at(frames_[p.frame].series)].data();
-      if (refraction_active_) {
-        auto* cost = new RefractedStarCost(p.measured_mm, directions_[k], p.sigma_mm,
-                                           degree_ > 0 ? rows_.data() + k * 2 * num_free_ : nullptr, num_free_);
-        std::vector<double*> blocks = {q, in};
-        if (degree_ > 0) blocks.push_back(coeffs_.data());
-        blocks.push_back(zenith_.data());
-        blocks.push_back(refraction_ab_.data());
-        problem.AddResidualBlock(cost, loss, blocks);
-        continue;
-      }
-      auto* cost = new StarCost(CostFor(k, p.sigma_mm));
-      if (degree_ > 0) problem.AddResidualBlock(cost, loss, q, in, coeffs_.data());
-      else problem.AddResidualBlock(cost, loss, q, in);
-    }
-    // Elimination order: the attitudes (group 0, eliminated by the Schur complement), then every
-    // other block in a group of its own, in a fixed order. Ceres orders the blocks of one group by
-    // their addresses (a std::set<double*>), and the heap places coeffs_ before or after
-    // intrinsics_ depending on earlier allocations (e.g. of the identification threads): one shared
-    // group made the reduced system's block order, and so the last digits of the solution, vary
-    // from run to run.
-    for (size_t i = 0; i < frames_.size(); ++i)
-      if (frame_used_[i] && problem.HasParameterBlock(quats_[i].data())) {
-        problem.SetManifold(quats_[i].data(), new ceres::QuaternionManifold);
-        ordering->AddElementToGroup(quats_[i].data(), 0);
-      }
-    int group = 1;
-    for (auto& in : intrinsics_)
-      if (problem.HasParameterBlock(in.data())) {
-        ordering->AddElementToGroup(in.data(), group++);
-        if (options_.hold_principal_point) problem.SetManifold(in.data(), new ceres::SubsetManifold(3, {0, 1}));
-      }
-    if (degree_ > 0 && problem.HasParameterBlock(coeffs_.data()))
-      ordering->AddElementToGroup(coeffs_.data(), group++);
-    if (refraction_active_ && problem.HasParameterBlock(zenith_.data())) {
-      problem.SetManifold(zenith_.data(), new ceres::SphereManifold<3>);
-      if (!options_.refraction.fit_b) problem.SetManifold(refraction_ab_.data(), new ceres::SubsetManifold(2, {1}));
-      ordering->AddElementToGroup(zenith_.data(), group++);
-      ordering->AddElementToGroup(refraction_ab_.data(), group++);
-    }
-    if (problem.NumResidualBlocks() == 0) {
-      delete ordering;
-      throw SolveError("no frame has enough identified stars to calibrate");
-    }
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_SCHUR;
-    so.linear_solver_ordering.reset(ordering);
-    so.max_num_iterations = options_.max_iterations;
-    so.num_threads = options_.num_threads;
-    so.function_tolerance = options_.function_tolerance;
-    so.gradient_tolerance = 1e-12;
-    so.parameter_tolerance = 1e-9;
-    so.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
-    iterations_ += static_cast<int>(summary.iterations.size());
-    solved_ = true;
-    if (std::getenv("STARCAL_TRACE_SOLVER")) std::fprintf(stderr, "joint degree %d: %s\n", degree_, summary.BriefReport().c_str());
-    if (!summary.IsSolutionUsable()) throw SolveError("joint fit failed: " + summary.message);
-    UpdateRefracted();
+  // The features of star k (see SetDegree), num_terms_ + num_harmonics_ values each.
+  void StarFeatures(size_t k, double* fx, double* fy) const {
+    const auto& p = stars_[k];
+    camera::PolynomialDistortion::BasisValues(degree_, p.measured_mm.x() / norm_radius_mm_,
+                                              p.measured_mm.y() / norm_radius_mm_, fx);
+    std::copy(fx, fx + num_terms_, fy);
+    if (!num_harmonics_) return;
+    const Eigen::Vector2d& px = frames_[p.frame]->stars[p.star].measured_px;
+    double basis[kMaxHarmonics + 1];
+    PixelPhaseCorrection::Basis(px.x(), num_harmonics_, basis);
+    std::copy(basis, basis + num_harmonics_, fx + num_terms_);
+    PixelPhaseCorrection::Basis(px.y(), num_harmonics_, basis);
+    std::copy(basis, basis + num_harmonics_, fy + num_terms_);
   }
+
+  // Distortion (mm) of star k at the current coefficients; its features are left in fx, fy.
+  Eigen::Vector2d DistortionMm(size_t k, double* fx, double* fy) const {
+    if (degree_ == 0) return Eigen::Vector2d::Zero();
+    StarFeatures(k, fx, fy);
+    RefreshMappedCoefficients();
+    const int nf = num_terms_ + num_harmonics_;
+    return Eigen::Vector2d(Eigen::Map<const Eigen::VectorXd>(fx, nf).dot(mapped_x_),
+                           Eigen::Map<const Eigen::VectorXd>(fy, nf).dot(mapped_y_)) * 1e-3;
+  }
+
+  // Px c and Py c for the current coefficients (cached; not thread-safe: call before threads).
+  void RefreshMappedCoefficients() const {
+    if (degree_ == 0 || mapped_for_ == coeffs_) return;
+    const Eigen::Map<const Eigen::VectorXd> c(coeffs_.data(), num_free_);
+    mapped_x_ = feature_map_x_ * c;
+    mapped_y_ = feature_map_y_ * c;
+    mapped_for_ = coeffs_;
+  }
+
+  // The distortion rows (2 x num_free_, row-major: x row, y row) from a star's features.
+  void RowsFromFeatures(const double* fx, const double* fy, double* rows) const {
+    const int nf = num_terms_ + num_harmonics_;
+    Eigen::Map<Eigen::VectorXd>(rows, num_free_).noalias() =
+        feature_map_x_.transpose() * Eigen::Map<const Eigen::VectorXd>(fx, nf);
+    Eigen::Map<Eigen::VectorXd>(rows + num_free_, num_free_).noalias() =
+        feature_map_y_.transpose() * Eigen::Map<const Eigen::VectorXd>(fy, nf);
+  }
+
+  // Star k's direction at the current refraction estimate (ICRS axes).
+  const Eigen::Vector3d& Direction(size_t k) const { return refraction_active_ ? refracted_[k] : CatalogueDirection(k); }
+  // Star k's unrefracted (geocentric apparent) direction, ICRS axes: its frame's, not copied.
+  const Eigen::Vector3d& CatalogueDirection(size_t k) const {
+    return frames_[stars_[k].frame]->stars[stars_[k].star].direction_icrs;
+  }
+
+  // Columns of the shared camera parameters in the solver's tangent space (joint_solver_solve.cc):
+  // per series [u0, v0, f] (3 each), the free coefficients (nc: distortion, then pixel phase),
+  // then, with refraction, the zenith's two tangent axes e1, e2, A and (when fitted) B (nr).
+  struct CameraColumns {
+    int ns = 0, nc = 0, nr = 0, np = 0;
+    Eigen::Vector3d zenith_e1 = Eigen::Vector3d::UnitX(), zenith_e2 = Eigen::Vector3d::UnitY();
+    int coeffs() const { return 3 * ns; }
+    int refraction() const { return 3 * ns + nc; }
+  };
+  CameraColumns Columns() const;
+
+  // Star k linearised at the current solution, whitened: residual r, its Jacobian with respect
+  // to a small rotation of its frame's camera (2 x 3), to its series' [u0, v0, f] (2 x 3), to
+  // the coefficients ((fx^T Px, fy^T Py) times row_scale, see SetDegree) and to the refraction
+  // columns (first nr columns of j_refraction). RefreshMappedCoefficients first.
+  struct StarLinearization {
+    Eigen::Vector2d r;
+    Eigen::Matrix<double, 2, 3> j_rotation, j_intrinsics;
+    Eigen::Matrix<double, 2, 4> j_refraction = Eigen::Matrix<double, 2, 4>::Zero();
+    double fx[kMaxFeatures], fy[kMaxFeatures];  // features (StarFeatures) when a degree is set
+    double row_scale = 0;                       // 1e-3 / sigma (StarCost::DistortionRowScale)
+    int series = 0;
+  };
+  void Linearize(size_t k, const CameraColumns& columns, StarLinearization* out) const;
+
+  // Normal equations of the current solution in the tangent space (joint_solver_solve.cc), the
+  // stars weighted by the robust loss (w = rho'(|r|^2); `loss_kind` 0 = none, 1 = Huber,
+  // 2 = Cauchy, `loss_scale` in sigma units): per frame A_i (3 x 3), B_i (rows 3 i .. of b,
+  // 3 x P) and g_i; over all frames C (P x P) and g (P); cost = 1/2 sum rho.
+  struct NormalEquations {
+    std::vector<Eigen::Matrix3d> a;
+    Eigen::MatrixXd b;
+    Eigen::VectorXd g_frame;
+    Eigen::MatrixXd c;
+    Eigen::VectorXd g;
+    double cost = 0;
+  };
+  // The used stars' feature Gram matrices sum s^2 f f^T (x and y), s = 1e-3 / sigma: the
+  // coefficient block of C at unit weights is Px^T Gx Px + Py^T Gy Py.
+  struct FeatureGram {
+    Eigen::MatrixXd x, y;
+  };
+  FeatureGram UsedFeatureGram() const;
+  void Accumulate(int loss_kind, double loss_scale, const FeatureGram& gram, NormalEquations* ne) const;
+
+  // One robust least-squares solve of the current problem (joint_solver_solve.cc): a
+  // Levenberg-Marquardt on the reduced camera system, the attitudes eliminated frame by frame.
+  void SolveOnce();
 
   // The refracted direction of every star at the current refraction estimate.
   void UpdateRefracted() {
     if (!refraction_active_) return;
     const RefractionEstimate est = Refraction();
-    for (size_t k = 0; k < stars_.size(); ++k) refracted_[k] = est.Apply(directions_[k]);
+    refracted_.resize(stars_.size());
+    for (size_t k = 0; k < stars_.size(); ++k) refracted_[k] = est.Apply(CatalogueDirection(k));
   }
 
   // Marks stars beyond the threshold (robust sigma of whitened residuals) as unused; true if
@@ -402,7 +390,8 @@ class JointSolver {
     return changed;
   }
 
-  const std::vector<CalibrationFrame>& frames_;
+  FrameRefs frames_;
+  std::vector<size_t> frame_first_star_;  // per frame, and one past the last
   camera::SensorGeometry sensor_;
   JointOptions options_;
   std::map<std::string, int> series_index_;
@@ -410,59 +399,26 @@ class JointSolver {
   std::vector<std::array<double, 3>> intrinsics_;
   std::vector<std::array<double, 4>> quats_;
   std::vector<double> coeffs_;
-  std::vector<double> rows_;  // per star the 2 x num_free distortion rows (StarCost)
+  std::vector<int> series_of_frame_;  // per frame: index into intrinsics_
   std::unique_ptr<camera::GaugeFixedPolynomial> gauge_;
   int degree_ = 0;
   int num_free_ = 0;  // distortion (num_dist_) + pixel-phase coefficients
   int num_dist_ = 0;  // free distortion coordinates
+  int num_terms_ = 0;       // monomials per axis at the current degree
+  int num_harmonics_ = 0;   // pixel-phase harmonics per axis
+  Eigen::MatrixXd feature_map_x_, feature_map_y_;  // Px, Py (SetDegree)
+  mutable Eigen::VectorXd mapped_x_, mapped_y_;    // Px c, Py c for c = mapped_for_
+  mutable std::vector<double> mapped_for_;
   double norm_radius_mm_ = 1.0;
   bool sigma_known_ = true;
-  std::vector<Eigen::Vector3d> directions_;  // per star: unrefracted direction (ICRS axes)
-  std::vector<Eigen::Vector3d> refracted_;   // per star: direction at the current refraction
+  std::vector<Eigen::Vector3d> refracted_;   // per star: direction at the current refraction (when active)
   bool refraction_active_ = false;
   bool solved_ = false;  // a solve has run: the current solution is a converged fit
   std::array<double, 3> zenith_ = {0, 0, 1};      // unit vector, ICRS axes
   std::array<double, 2> refraction_ab_ = {0, 0};  // A, B (rad)
 
   // The linearised problem around the current solution and the zenith search on it.
-  ZenithSearchResult SearchForZenith() const {
-    std::vector<int> column_of_frame(frames_.size(), -1);
-    int m = 0;
-    for (size_t i = 0; i < frames_.size(); ++i)
-      if (frame_used_[i]) {
-        column_of_frame[i] = m;
-        m += 3;
-      }
-    const int intrinsics_col = m;
-    const int nc = degree_ > 0 ? num_free_ : 0;
-    m += 3 * static_cast<int>(intrinsics_.size()) + nc;
-    std::vector<size_t> used;
-    for (size_t k = 0; k < stars_.size(); ++k)
-      if (stars_[k].used && frame_used_[stars_[k].frame]) used.push_back(k);
-    if (static_cast<double>(2 * used.size()) * m > kMaxSearchJacobianEntries)
-      throw SolveError(fmt::format("refraction: {} stars x {} parameters is too large for the zenith search; "
-                                   "give a zenith start", used.size(), m));
-    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(2 * used.size(), m);
-    Eigen::VectorXd r(2 * used.size());
-    std::vector<ZenithSearchStar> search_stars;
-    for (size_t row = 0; row < used.size(); ++row) {
-      const size_t k = used[row];
-      const auto& p = stars_[k];
-      const int s = series_index_.at(frames_[p.frame].series);
-      Eigen::Vector2d res;
-      Eigen::MatrixXd jt;
-      CostFor(k, p.sigma_mm).EvaluateTangent(quats_[p.frame].data(), intrinsics_[s].data(), coeffs_.data(), &res, &jt);
-      r.segment<2>(2 * row) = res;
-      j.block<2, 3>(2 * row, column_of_frame[p.frame]) = jt.leftCols<3>();
-      j.block<2, 3>(2 * row, intrinsics_col + 3 * s) = jt.middleCols<3>(3);
-      if (nc) j.block(2 * row, m - nc, 2, nc) = jt.rightCols(nc);
-      const auto& q = quats_[p.frame];
-      search_stars.push_back({directions_[k], Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix(),
-                              intrinsics_[s][2], p.sigma_mm});
-    }
-    return SearchZenith(search_stars, r, j, options_.refraction.min_elevation_deg * kDegToRad,
-                        options_.refraction.search_points);
-  }
+  ZenithSearchResult SearchForZenith() const;  // joint_normal_equations.cc
 };
 
 }  // namespace starcal::calibrate::internal
