@@ -3,7 +3,7 @@
 // the design grid, the pattern-database and catalogue cache files, the resume cache, the files
 // of a run folder `report` reads, export's frames.csv and temperature block, each through the
 // library's own writers (camera::ToJson, CsvWriter, PatternDatabase::Save, EncodeCatalogCache,
-// pipeline::FrameReportToJson, calibrate::CalibrationJson / FramesCsv / StarsCsv,
+// pipeline::FrameReportToJson, calibrate::CalibrationJson / FramesCsv / WriteStarsCsv,
 // pipeline::AccuracyJson, analysis::TemperatureModelJson) on small made-up cameras and skies.
 // Usage: fuzz_make_library_seeds <corpus folder>
 #include <cmath>

@@ -2,10 +2,12 @@
 // A small valid output folder of `starcal calibrate` / `run`, as `starcal report` reads it
 // (report/report_inputs.h), written through starcal's own writers: calibration.json by
 // calibrate::CalibrationJson, frames.csv by calibrate::FramesCsv, stars.csv by
-// calibrate::StarsCsv, accuracy.json by pipeline::AccuracyJson, analysis CSVs by CsvWriter with the columns the report draws. Shared by
-// the seed writer (make_library_seeds.cc: each file is one seed of fuzz_report) and fuzz_report
-// (the files of its scratch folder that the input does not replace).
+// calibrate::WriteStarsCsv, accuracy.json by pipeline::AccuracyJson, analysis CSVs by CsvWriter
+// with the columns the report draws. Shared by the seed writer (make_library_seeds.cc: each file
+// is one seed of fuzz_report) and fuzz_report (the files of its scratch folder that the input
+// does not replace).
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -13,7 +15,9 @@
 #include <nlohmann/json.hpp>
 
 #include "fuzz_cameras.h"
+#include "fuzz_support.h"
 #include "starcal/calibrate/calibration_io.h"
+#include "starcal/core/atomic_file.h"
 #include "starcal/core/csv.h"
 #include "starcal/pipeline/truth_check.h"
 
@@ -94,9 +98,14 @@ inline std::vector<std::pair<std::string, std::string>> ReportRunFolder() {
   }
   truth.pooled = truth.series[0].comparison;
   truth.pooled.frames = 3;
+  // stars.csv goes to its file by its writer (streamed); read back through a scratch file.
+  const std::string stars_path = ScratchPath(".seed_stars.csv");
+  calibrate::WriteStarsCsv(stars_path, reports, &result, {0, 1, 2});
+  const std::string stars_csv = ReadFile(stars_path);
+  std::remove(stars_path.c_str());
   return {{"calibration.json", calibrate::CalibrationJson(result, {}, provenance).dump(1) + "\n"},
           {"frames.csv", calibrate::FramesCsv(reports)},
-          {"stars.csv", calibrate::StarsCsv(reports, &result, {0, 1, 2})},
+          {"stars.csv", stars_csv},
           {"accuracy.json", pipeline::AccuracyJson(truth, result).dump(1) + "\n"},
           {"analysis/accuracy_frames.csv", accuracy_frames.text()},
           {"analysis/temperature_frames.csv", temperature_frames.text()},
