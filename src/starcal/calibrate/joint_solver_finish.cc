@@ -13,11 +13,10 @@ void JointSolver::Finish(CalibrationResult* result) {
   // Normal equations in the tangent space of each attitude (unit weights), eliminated frame by
   // frame below.
   NormalEquations ne;
-  Accumulate(0, 1.0, UsedFeatureGram(), &ne);
+  Accumulate(0, 1.0, UsedFeatureGram(), &ne);  // (refreshes the mapped coefficients ResidualMm uses)
   std::vector<Eigen::Matrix3d>& a = ne.a;
   const Eigen::MatrixXd& c = ne.c;
-  std::vector<Eigen::MatrixXd> b(nf);
-  for (size_t i = 0; i < nf; ++i) b[i] = ne.b.middleRows<3>(3 * i);
+  auto b = [&ne](size_t i) { return ne.b.middleRows<3>(3 * i); };  // B_i, 3 x np
   const double chi2 = 2.0 * ne.cost;
   double ss_mm2 = 0;
   int nobs = 0, rejected = 0;
@@ -42,13 +41,13 @@ void JointSolver::Finish(CalibrationResult* result) {
     if (!frame_used_[i]) continue;
     ++used_frames;
     a_inv[i] = a[i].inverse();
-    schur -= b[i].transpose() * a_inv[i] * b[i];
+    schur -= b(i).transpose() * a_inv[i] * b(i);
   }
   for (int i : held) {
     schur.row(i).setZero();
     schur.col(i).setZero();
     schur(i, i) = 1.0;
-    for (size_t f = 0; f < nf; ++f) b[f].col(i).setZero();
+    ne.b.col(i).setZero();
   }
   const int total_params = 3 * used_frames + np - static_cast<int>(held.size());
   const int nres = 2 * nobs;
@@ -143,7 +142,7 @@ void JointSolver::Finish(CalibrationResult* result) {
     // and the marginal including the uncertainty of the intrinsics.
     fs.attitude_sigma_rad = (a_inv[i] * cov_scale).diagonal().cwiseMax(0).cwiseSqrt();
     const Eigen::Matrix3d marginal =
-        (a_inv[i] + a_inv[i] * b[i] * (cov / cov_scale) * b[i].transpose() * a_inv[i]) * cov_scale;
+        (a_inv[i] + a_inv[i] * b(i) * (cov / cov_scale) * b(i).transpose() * a_inv[i]) * cov_scale;
     fs.attitude_sigma_marginal_rad = marginal.diagonal().cwiseMax(0).cwiseSqrt();
     fs.stars_used = frame_n[i];
     fs.residual_rms_um = frame_n[i] ? std::sqrt(frame_ss[i] / (2.0 * frame_n[i])) * 1e3 : NAN;

@@ -136,6 +136,7 @@ class JointSolver {
   // The unit-weight sigma sqrt(chi2 / (residuals - parameters)) of the current solution, as
   // Finish computes it (NaN without redundancy), without the covariance.
   double UnitWeightSigma() const {
+    RefreshMappedCoefficients();
     double chi2 = 0;
     int nobs = 0;
     for (size_t k = 0; k < stars_.size(); ++k) {
@@ -198,7 +199,7 @@ class JointSolver {
     return Eigen::Quaterniond(quats_[i][0], quats_[i][1], quats_[i][2], quats_[i][3]).normalized();
   }
 
-  // Unwhitened residual (mm) of star k at the current solution.
+  // Unwhitened residual (mm) of star k at the current solution (RefreshMappedCoefficients first).
   Eigen::Vector2d ResidualMm(size_t k) const {
     const auto& p = stars_[k];
     double fx[kMaxFeatures], fy[kMaxFeatures];
@@ -274,10 +275,10 @@ class JointSolver {
   }
 
   // Distortion (mm) of star k at the current coefficients; its features are left in fx, fy.
+  // RefreshMappedCoefficients first (once per loop over the stars, not per star).
   Eigen::Vector2d DistortionMm(size_t k, double* fx, double* fy) const {
     if (degree_ == 0) return Eigen::Vector2d::Zero();
     StarFeatures(k, fx, fy);
-    RefreshMappedCoefficients();
     const int nf = num_terms_ + num_harmonics_;
     return Eigen::Vector2d(Eigen::Map<const Eigen::VectorXd>(fx, nf).dot(mapped_x_),
                            Eigen::Map<const Eigen::VectorXd>(fy, nf).dot(mapped_y_)) * 1e-3;
@@ -368,6 +369,7 @@ class JointSolver {
   // Marks stars beyond the threshold (robust sigma of whitened residuals) as unused; true if
   // anything changed.
   bool RejectOutliers() {
+    RefreshMappedCoefficients();
     std::vector<double> norms;
     std::vector<double> all(stars_.size(), 0.0);
     for (size_t k = 0; k < stars_.size(); ++k) {
