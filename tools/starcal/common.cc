@@ -103,9 +103,10 @@ catalog::Catalog LoadCatalogFor(const series::Manifest& manifest, bool quiet) {
 }
 
 void WriteFrameTables(const std::string& out_dir, const std::vector<calibrate::FrameReport>& reports,
-                      const calibrate::CalibrationResult* result, const std::vector<int>& frame_of_report) {
-  WriteFileAtomic(out_dir + "/frames.csv", calibrate::FramesCsv(reports));
-  calibrate::WriteStarsCsv(out_dir + "/stars.csv", reports, result, frame_of_report);
+                      const calibrate::CalibrationResult* result, const std::vector<int>& frame_of_report,
+                      const std::vector<calibrate::CalibrationFrame>* calibration_frames) {
+  WriteFileAtomic(out_dir + "/frames.csv", calibrate::FramesCsv(reports, calibration_frames, frame_of_report));
+  calibrate::WriteStarsCsv(out_dir + "/stars.csv", reports, result, frame_of_report, calibration_frames);
 }
 
 void RequireIdentifiedFrame(const std::vector<calibrate::FrameReport>& reports, const std::string& manifest_path) {

@@ -53,7 +53,8 @@ catalog::Catalog LoadCatalogFor(const series::Manifest& manifest, bool quiet);
 
 // Writes frames.csv and stars.csv of identification (and calibration, when given).
 void WriteFrameTables(const std::string& out_dir, const std::vector<calibrate::FrameReport>& reports,
-                      const calibrate::CalibrationResult* result, const std::vector<int>& frame_of_report);
+                      const calibrate::CalibrationResult* result, const std::vector<int>& frame_of_report,
+                      const std::vector<calibrate::CalibrationFrame>* calibration_frames = nullptr);
 
 // Throws unless at least one frame was identified (status "ok"): InputError(manifest) when no
 // frame could be read at all (exit 1), else NothingIdentifiedError (exit 3); the message gives

@@ -63,7 +63,7 @@ int RunAnalyse(const AnalyseArgs& a) {
   AddAnalysisArgsJson(a.analysis, &opts);
   const nlohmann::json cj = run.CalibrationJson(Provenance(CommandLine(), opts, &m));
   WriteFileAtomic(a.out + "/calibration.json", cj.dump(2) + "\n");
-  WriteFrameTables(a.out, run.reports, &result, run.frame_of_report);
+  WriteFrameTables(a.out, run.reports, &result, run.frame_of_report, &run.frames);
 
   if (truth && outcome.temperature_model) {
     const auto& tm = *outcome.temperature_model;

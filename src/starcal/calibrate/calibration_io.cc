@@ -20,7 +20,16 @@ constexpr size_t kStreamChunkBytes = 1 << 20;  // stars.csv written in pieces of
 
 using nlohmann::json;
 
-std::string FramesCsv(const std::vector<FrameReport>& frames) {
+const std::vector<identify::StarObservation>& IdentifiedStars(const std::vector<FrameReport>& reports, size_t report,
+                                                              const std::vector<CalibrationFrame>* calibration_frames,
+                                                              const std::vector<int>& frame_of_report) {
+  const int k = calibration_frames && report < frame_of_report.size() ? frame_of_report[report] : -1;
+  if (k >= 0 && k < static_cast<int>(calibration_frames->size())) return (*calibration_frames)[k].stars;
+  return reports[report].identification.stars;
+}
+
+std::string FramesCsv(const std::vector<FrameReport>& frames, const std::vector<CalibrationFrame>* calibration_frames,
+                      const std::vector<int>& frame_of_report) {
   std::set<std::string> sensors;
   for (const auto& f : frames)
     for (const auto& [k, v] : f.temperatures_c) sensors.insert(k);
@@ -37,9 +46,10 @@ std::string FramesCsv(const std::vector<FrameReport>& frames) {
                         "identification_ms", "hint_note"})
     header.push_back(h);
   CsvWriter w(header);
-  for (const auto& f : frames) {
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const FrameReport& f = frames[i];
     w.Add(f.frame_id).Add(f.series).Add(f.time_utc).Add(f.exposure_ms).Add(f.stars_detected);
-    w.Add(static_cast<long long>(f.identification.stars.size()));
+    w.Add(static_cast<long long>(IdentifiedStars(frames, i, calibration_frames, frame_of_report).size()));
     const bool have_q = f.solution ? true : f.identification.ok;
     const Eigen::Quaterniond q = f.solution ? f.solution->cam_from_icrs : f.identification.cam_from_icrs;
     w.Add(static_cast<long long>(f.solution ? f.solution->stars_used : 0));
@@ -80,7 +90,8 @@ std::string FramesCsv(const std::vector<FrameReport>& frames) {
 }
 
 void WriteStarsCsv(const std::string& path, const std::vector<FrameReport>& frames, const CalibrationResult* result,
-                   const std::vector<int>& result_frame_of_report) {
+                   const std::vector<int>& result_frame_of_report,
+                   const std::vector<CalibrationFrame>* calibration_frames) {
   AtomicFileWriter out(path);
   CsvWriter w({"frame_id", "catalog_id", "x_px", "y_px", "x_pred_px", "y_pred_px",
                "residual_x_um", "residual_y_um", "residual_uncorrected_x_um",
@@ -99,8 +110,9 @@ void WriteStarsCsv(const std::string& path, const std::vector<FrameReport>& fram
   for (size_t i = 0; i < frames.size(); ++i) {
     const auto& f = frames[i];
     const int rf = i < result_frame_of_report.size() ? result_frame_of_report[i] : -1;
-    for (size_t j = 0; j < f.identification.stars.size(); ++j) {
-      const auto& o = f.identification.stars[j];
+    const auto& stars = IdentifiedStars(frames, i, calibration_frames, result_frame_of_report);
+    for (size_t j = 0; j < stars.size(); ++j) {
+      const auto& o = stars[j];
       const StarSolution* s = nullptr;
       if (rf >= 0 && rf < static_cast<int>(by_frame.size()) && j < by_frame[rf].size()) s = by_frame[rf][j];
       w.Add(f.frame_id).Add(static_cast<long long>(o.catalog_id)).Add(o.measured_px.x()).Add(o.measured_px.y());

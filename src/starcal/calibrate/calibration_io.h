@@ -43,13 +43,25 @@ struct FrameReport {
   std::string reason;
 };
 
-// frames.csv text (cam_from_icrs quaternions, boresight, roll, residual RMS, 1-sigma per axis).
-std::string FramesCsv(const std::vector<FrameReport>& frames);
+// The identified stars of report `report`: those of its calibration frame when
+// `calibration_frames` is given and frame_of_report[report] >= 0 (pipeline::Run hands a
+// calibrated report's stars to its frame, so that a long series holds them once), else the
+// report's own identification.stars.
+const std::vector<identify::StarObservation>& IdentifiedStars(const std::vector<FrameReport>& reports, size_t report,
+                                                              const std::vector<CalibrationFrame>* calibration_frames,
+                                                              const std::vector<int>& frame_of_report);
+// frames.csv text (cam_from_icrs quaternions, boresight, roll, residual RMS, 1-sigma per axis);
+// the stars counted by IdentifiedStars.
+std::string FramesCsv(const std::vector<FrameReport>& frames,
+                      const std::vector<CalibrationFrame>* calibration_frames = nullptr,
+                      const std::vector<int>& frame_of_report = {});
 // Writes stars.csv to `path` (atomically, streamed in 1 MB pieces: a series of millions of
-// stars is never held as text). `result` (may be null) gives the predictions, residuals and used
-// flags; its stars must be in the order of the identified stars of the frames with a solution.
+// stars is never held as text), the stars of each report by IdentifiedStars. `result` (may be
+// null) gives the predictions, residuals and used flags; its stars must be in the order of the
+// identified stars of the frames with a solution.
 void WriteStarsCsv(const std::string& path, const std::vector<FrameReport>& frames, const CalibrationResult* result,
-                   const std::vector<int>& result_frame_of_report);
+                   const std::vector<int>& result_frame_of_report,
+                   const std::vector<CalibrationFrame>* calibration_frames = nullptr);
 // calibration.json (SPEC section 5 keys). `provenance` carries version, options and checksums.
 nlohmann::json CalibrationJson(const CalibrationResult& result,
                                const std::vector<CalibrationFrame>& frames,

@@ -84,16 +84,6 @@ CalibrationResult internal::CalibrateJointOn(const internal::FrameRefs& frames, 
     solver.FitRefraction(options.outlier_rounds);
     lap("refraction");
   }
-  const std::vector<Eigen::Vector2d> uncorrected = solver.PinholeResidualsUm();
-  lap("pinhole residuals");
-  double ss = 0;
-  int n = 0;
-  for (size_t k = 0; k < solver.stars_.size(); ++k)
-    if (solver.stars_[k].used && solver.frame_used_[solver.stars_[k].frame]) {
-      ss += uncorrected[k].squaredNorm();
-      ++n;
-    }
-  const double rms_uncorrected = n ? std::sqrt(ss / (2.0 * n)) : NAN;
   CalibrationResult result;
   result.method = "joint";
   solver.Finish(&result);
@@ -101,8 +91,8 @@ CalibrationResult internal::CalibrateJointOn(const internal::FrameRefs& frames, 
     result.details["refraction_search"] = {{"chi2_drop", solver.search_.chi2_drop},
                                            {"chi2_drop_runner_up_20deg", solver.search_.chi2_drop_runner_up}};
   lap("covariance and outputs");
-  for (size_t k = 0; k < result.stars.size(); ++k) result.stars[k].residual_uncorrected_um = uncorrected[k];
-  result.fit.residual_rms_uncorrected_um = rms_uncorrected;
+  result.fit.residual_rms_uncorrected_um = solver.PinholeResidualsUm(&result.stars);
+  lap("pinhole residuals");
   result.fit.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -78,12 +78,12 @@ void JointSolver::Linearize(size_t k, const CameraColumns& columns, StarLineariz
   const auto& p = stars_[k];
   out->series = series_of_frame_[p.frame];
   out->row_scale = 1e-3 / p.sigma_mm;  // StarCost::DistortionRowScale
-  StarCost::LinearizeStar(p.measured_mm, Direction(k), 1.0 / p.sigma_mm, quats_[p.frame].data(),
+  StarCost::LinearizeStar(MeasuredMm(k), Direction(k), 1.0 / p.sigma_mm, quats_[p.frame].data(),
                           intrinsics_[out->series].data(), DistortionMm(k, out->fx, out->fy), &out->r,
                           &out->j_rotation, &out->j_intrinsics);
   if (!columns.nr) return;
   // The refraction Jacobians do not involve the distortion: the cost without its block.
-  const RefractedStarCost rc(p.measured_mm, CatalogueDirection(k), p.sigma_mm, nullptr, 0);
+  const RefractedStarCost rc(MeasuredMm(k), CatalogueDirection(k), p.sigma_mm, nullptr, 0);
   const double* params[4] = {quats_[p.frame].data(), intrinsics_[out->series].data(), zenith_.data(),
                              refraction_ab_.data()};
   double jz[6], jab[4], rr[2];

@@ -213,25 +213,25 @@ void JointSolver::FinishCameras(CalibrationResult* result) const {
   }
 }
 
-std::vector<Eigen::Vector2d> JointSolver::PinholeResidualsUm() const {
+double JointSolver::PinholeResidualsUm(std::vector<StarSolution>* stars) const {
   std::vector<std::array<double, 4>> quats = quats_;
   std::vector<std::array<double, 3>> intr = intrinsics_;
   const size_t nf = frames_.size();
-  std::vector<std::vector<size_t>> stars_of(nf);
-  for (size_t k = 0; k < stars_.size(); ++k)
-    if (stars_[k].used && frame_used_[stars_[k].frame]) stars_of[stars_[k].frame].push_back(k);
+  // The used stars of frame i: its range [frame_first_star_[i], [i + 1]) with the flag.
+  auto used = [&](size_t k) { return stars_[k].used && frame_used_[stars_[k].frame]; };
   auto rotation = [&](size_t i) {
     return Eigen::Quaterniond(quats[i][0], quats[i][1], quats[i][2], quats[i][3]).normalized();
   };
   for (int round = 0; round < 4; ++round) {
     for (size_t i = 0; i < nf; ++i) {
-      if (stars_of[i].size() < 3) continue;
       FrameFitInput in;
-      for (size_t k : stars_of[i]) {
-        in.measured_mm.push_back(stars_[k].measured_mm);
+      for (size_t k = frame_first_star_[i]; k < frame_first_star_[i + 1]; ++k) {
+        if (!used(k)) continue;
+        in.measured_mm.push_back(MeasuredMm(k));
         in.directions_icrs.push_back(Direction(k));
         in.sigma_mm.push_back(stars_[k].sigma_mm);
       }
+      if (in.measured_mm.size() < 3) continue;
       const auto& si = intr[series_index_.at(frames_[i]->series)];
       const FrameFitResult fit = FitFrame(in, rotation(i), si[0], si[1], si[2], false, false);
       if (fit.ok) quats[i] = {fit.cam_from_icrs.w(), fit.cam_from_icrs.x(), fit.cam_from_icrs.y(), fit.cam_from_icrs.z()};
@@ -241,13 +241,15 @@ std::vector<Eigen::Vector2d> JointSolver::PinholeResidualsUm() const {
     for (size_t i = 0; i < nf; ++i) {
       const Eigen::Matrix3d r = rotation(i).toRotationMatrix();
       const int s = series_index_.at(frames_[i]->series);
-      for (size_t k : stars_of[i]) {
+      for (size_t k = frame_first_star_[i]; k < frame_first_star_[i + 1]; ++k) {
+        if (!used(k)) continue;
         const Eigen::Vector3d v = r * Direction(k);
         const double w = 1.0 / (stars_[k].sigma_mm * stars_[k].sigma_mm);
         // u = u0 + f X/Z and v = v0 + f Y/Z: linear in (u0, v0, f).
         const Eigen::Vector3d ju(1, 0, v.x() / v.z()), jv(0, 1, v.y() / v.z());
+        const Eigen::Vector2d m = MeasuredMm(k);
         ata[s] += w * (ju * ju.transpose() + jv * jv.transpose());
-        atb[s] += w * (ju * stars_[k].measured_mm.x() + jv * stars_[k].measured_mm.y());
+        atb[s] += w * (ju * m.x() + jv * m.y());
       }
     }
     for (size_t s = 0; s < intr.size(); ++s) {
@@ -256,15 +258,21 @@ std::vector<Eigen::Vector2d> JointSolver::PinholeResidualsUm() const {
       intr[s] = {x[0], x[1], x[2]};
     }
   }
-  std::vector<Eigen::Vector2d> out(stars_.size(), Eigen::Vector2d::Constant(NAN));
+  double ss = 0;
+  int n = 0;
   for (size_t k = 0; k < stars_.size(); ++k) {
     const auto& p = stars_[k];
     if (!frame_used_[p.frame]) continue;
     const auto& si = intr[series_index_.at(frames_[p.frame]->series)];
     const Eigen::Vector3d v = rotation(p.frame) * Direction(k);
-    out[k] = (p.measured_mm - Eigen::Vector2d(si[0], si[1]) - si[2] * v.head<2>() / v.z()) * 1e3;
+    const Eigen::Vector2d r = (MeasuredMm(k) - Eigen::Vector2d(si[0], si[1]) - si[2] * v.head<2>() / v.z()) * 1e3;
+    (*stars)[k].residual_uncorrected_um = r;
+    if (p.used) {
+      ss += r.squaredNorm();
+      ++n;
+    }
   }
-  return out;
+  return n ? std::sqrt(ss / (2.0 * n)) : NAN;
 }
 
 }  // namespace starcal::calibrate::internal

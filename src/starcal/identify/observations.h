@@ -19,14 +19,15 @@ struct CandidateStar {
 
 // One detection matched to one catalogue star.
 struct StarObservation {
-  // (Doubles first, then the 4-byte fields: 96 bytes, a series keeps millions.)
+  // (16-byte aligned vectors first, then the doubles, then the 4-byte fields: 96 bytes without
+  // padding; a series keeps millions.)
   Eigen::Vector2d measured_px;        // measured energy centre (px)
-  double sigma_px = 0.0;              // 1-sigma per axis (px); 0 = unknown
-  double flux = 0.0;                  // detection flux
-  Eigen::Vector3d direction_icrs;     // apparent unit vector, ICRS axes
   // Where identification predicts the star (px): its attitude and camera (the nominal one with
   // the identified focal length, or the given calibration); NaN when not predicted.
   Eigen::Vector2d predicted_px{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  double sigma_px = 0.0;              // 1-sigma per axis (px); 0 = unknown
+  double flux = 0.0;                  // detection flux
+  Eigen::Vector3d direction_icrs;     // apparent unit vector, ICRS axes
   int detection_index = -1;           // index into the frame's detections
   uint32_t catalog_index = 0;         // index into Catalog::stars()
   uint32_t catalog_id = 0;            // HIP number
@@ -34,6 +35,7 @@ struct StarObservation {
   float b_v = 0.0f;                   // B-V (mag)
   char spectral_class = '?';          // O B A F G K M or '?'
 };
+static_assert(sizeof(StarObservation) <= 96, "StarObservation grew: a series keeps millions of them");
 
 // Result of identifying one frame.
 struct IdentifiedFrame {

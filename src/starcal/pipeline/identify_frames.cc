@@ -9,6 +9,7 @@
 #include <cmath>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -398,12 +399,15 @@ double MeanIdentifiedFocalLengthMm(const std::vector<calibrate::FrameReport>& re
   return n ? sum / n : fallback_mm;
 }
 
-std::vector<calibrate::CalibrationFrame> CalibrationFrames(
-    const std::vector<calibrate::FrameReport>& reports, std::vector<int>* frame_of_report) {
+namespace {
+
+// The frames of the identified reports; their stars copied, or moved out of the reports.
+template <typename Reports>
+std::vector<calibrate::CalibrationFrame> FramesOfReports(Reports& reports, std::vector<int>* frame_of_report) {
   std::vector<calibrate::CalibrationFrame> out;
   frame_of_report->assign(reports.size(), -1);
   for (size_t i = 0; i < reports.size(); ++i) {
-    const auto& r = reports[i];
+    auto& r = reports[i];
     if (r.status != calibrate::FrameStatus::kOk || !r.identification.ok) continue;
     calibrate::CalibrationFrame f;
     f.frame_id = r.frame_id;
@@ -411,11 +415,24 @@ std::vector<calibrate::CalibrationFrame> CalibrationFrames(
     f.exposure_ms = r.exposure_ms;
     f.temperatures_c = r.temperatures_c;
     f.cam_from_icrs = r.identification.cam_from_icrs;
-    f.stars = r.identification.stars;
+    if constexpr (std::is_const_v<Reports>) f.stars = r.identification.stars;
+    else f.stars = std::move(r.identification.stars);
     (*frame_of_report)[i] = static_cast<int>(out.size());
     out.push_back(std::move(f));
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<calibrate::CalibrationFrame> CalibrationFrames(
+    const std::vector<calibrate::FrameReport>& reports, std::vector<int>* frame_of_report) {
+  return FramesOfReports(reports, frame_of_report);
+}
+
+std::vector<calibrate::CalibrationFrame> TakeCalibrationFrames(std::vector<calibrate::FrameReport>* reports,
+                                                               std::vector<int>* frame_of_report) {
+  return FramesOfReports(*reports, frame_of_report);
 }
 
 }  // namespace starcal::pipeline

@@ -122,6 +122,10 @@ DetectedSeries DetectSeriesForIdentification(const series::Manifest& manifest, c
 // index into the returned vector of report i, or -1.
 std::vector<calibrate::CalibrationFrame> CalibrationFrames(
     const std::vector<calibrate::FrameReport>& reports, std::vector<int>* frame_of_report);
+// The same, the stars moved out of the reports into the frames (the reports of the frames keep
+// no stars: calibrate::IdentifiedStars reads them from the frames), so a long series holds them once.
+std::vector<calibrate::CalibrationFrame> TakeCalibrationFrames(std::vector<calibrate::FrameReport>* reports,
+                                                               std::vector<int>* frame_of_report);
 
 // The manifest's catalog.pattern_database, resolved against its folder ("" when absent). Read
 // from the manifest file itself (series::CatalogSpec does not carry the key yet).

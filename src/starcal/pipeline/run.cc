@@ -198,6 +198,10 @@ std::vector<calibrate::FrameReport> WithCalibrationOutcome(std::vector<calibrate
   return out;
 }
 
+const std::vector<identify::StarObservation>& RunResult::IdentifiedStars(size_t report) const {
+  return calibrate::IdentifiedStars(reports, report, &frames, frame_of_report);
+}
+
 nlohmann::json RunResult::CalibrationJson(const nlohmann::json& provenance) const {
   nlohmann::json j = calibrate::CalibrationJson(calibration, frames, provenance);
   if (analyses && analyses->temperature_model)
@@ -224,12 +228,10 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
   series::Manifest resolved = manifest;
   resolved.camera.parity = out.parity.parity;
   if (hooks.on_identified) hooks.on_identified(identified);
-  out.frames = CalibrationFrames(identified, &out.frame_of_report);
-  // Meanwhile only the frames hold the identified stars (a long series would otherwise keep them
-  // twice through the fit); the reports get theirs back with the calibration's outcome.
-  for (size_t i = 0; i < identified.size(); ++i)
-    if (out.frame_of_report[i] >= 0) std::vector<identify::StarObservation>().swap(identified[i].identification.stars);
-  ReturnFreedMemory();  // (those stars were allocated by the identification threads)
+  // Only the frames hold the identified stars of the reports they came from (a long series
+  // would otherwise keep them twice): RunResult::IdentifiedStars.
+  out.frames = TakeCalibrationFrames(&identified, &out.frame_of_report);
+  ReturnFreedMemory();  // (what the identification threads freed stays in their arenas otherwise)
   out.focal_start_mm = MeanIdentifiedFocalLengthMm(identified, series::StartingFocalLengthMm(manifest.camera));
   if (!manifest.camera.focal_length_mm) {
     int n_identified = 0;
@@ -253,9 +255,8 @@ RunResult Run(const RunOptions& options, const series::Manifest& manifest, const
                                               : options.calibration.distortion_degree;
   if (out.model_selection) out.warnings.insert(out.warnings.end(), out.model_selection->warnings.begin(),
                                                out.model_selection->warnings.end());
+  // The calibrated reports' stars stay in their frames (RunResult::IdentifiedStars).
   out.reports = WithCalibrationOutcome(std::move(identified), out.calibration, out.frame_of_report);
-  for (size_t i = 0; i < out.reports.size(); ++i)
-    if (out.frame_of_report[i] >= 0) out.reports[i].identification.stars = out.frames[out.frame_of_report[i]].stars;
   if (options.analyses) {
     if (out.distortion_degree < 1) {
       out.warnings.push_back("analyses skipped: they need distortion degree >= 1");
@@ -288,8 +289,8 @@ std::vector<std::string> WriteRunOutputs(const RunResult& r, const std::string& 
                                          double pixel_pitch_um) {
   MakeDirectories(out_dir);
   WriteFileAtomic(out_dir + "/calibration.json", r.CalibrationJson(provenance).dump(2) + "\n");
-  WriteFileAtomic(out_dir + "/frames.csv", calibrate::FramesCsv(r.reports));
-  calibrate::WriteStarsCsv(out_dir + "/stars.csv", r.reports, &r.calibration, r.frame_of_report);
+  WriteFileAtomic(out_dir + "/frames.csv", calibrate::FramesCsv(r.reports, &r.frames, r.frame_of_report));
+  calibrate::WriteStarsCsv(out_dir + "/stars.csv", r.reports, &r.calibration, r.frame_of_report, &r.frames);
   std::vector<std::string> written = {"calibration.json", "frames.csv", "stars.csv"};
   SeriesMasks masks = r.masks;
   if (WriteHotPixelsCsv(out_dir, &masks)) written.push_back("hot_pixels.csv");

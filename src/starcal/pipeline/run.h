@@ -101,7 +101,9 @@ struct RunHooks {
 // What a run returns.
 struct RunResult {
   // One report per manifest frame: identification, and the calibration outcome (solution;
-  // status "rejected" with the reason for frames the fit did not use).
+  // status "rejected" with the reason for frames the fit did not use). A report that became a
+  // calibration frame handed its identified stars to that frame (one copy of the series'
+  // stars): read them through IdentifiedStars(i).
   std::vector<calibrate::FrameReport> reports;
   std::vector<calibrate::CalibrationFrame> frames;  // the identified frames the calibrator used
   std::vector<int> frame_of_report;                 // report i -> index in `frames`, or -1
@@ -118,6 +120,9 @@ struct RunResult {
   // What identification found that the manifest did not give, one line each (e.g. "focal
   // length 25.03 mm identified in 8 frames" when camera.focal_length_mm is absent).
   std::vector<std::string> notes;
+
+  // The identified stars of report i (in its calibration frame, or in the report).
+  const std::vector<identify::StarObservation>& IdentifiedStars(size_t report) const;
 
   // calibration.json (SPEC section 5): the calibration with the analyses' temperature and
   // colour models, and `provenance`.

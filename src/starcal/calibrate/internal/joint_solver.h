@@ -48,10 +48,10 @@ CalibrationResult CalibrateJointOn(const FrameRefs& frames, const camera::Sensor
 constexpr double kStandardRefractionArcsec = 58.0;     // A at sea level, 15 C (start value)
 constexpr double kMaxSearchJacobianEntries = 6e7;     // dense zenith-search Jacobian limit
 
+// (24 bytes: the measured position is read from the frame, JointSolver::MeasuredMm.)
 struct PreparedStar {
   int frame;
   int star;
-  Eigen::Vector2d measured_mm;
   double sigma_mm;
   bool used = true;
 };
@@ -96,7 +96,6 @@ class JointSolver {
         PreparedStar p;
         p.frame = static_cast<int>(i);
         p.star = static_cast<int>(j);
-        p.measured_mm = sensor.SensorMmFromPixel(o.measured_px);
         p.sigma_mm = StarSigmaMm(o.sigma_px, sensor.pixel_pitch_um, options.sigma_floor_px, options.default_sigma_um);
         if (!(o.sigma_px > 0)) sigma_known_ = false;
         stars_.push_back(p);
@@ -199,13 +198,19 @@ class JointSolver {
     return Eigen::Quaterniond(quats_[i][0], quats_[i][1], quats_[i][2], quats_[i][3]).normalized();
   }
 
+  // The measured position of star k in sensor mm (from the centre), from its frame.
+  Eigen::Vector2d MeasuredMm(size_t k) const {
+    const auto& p = stars_[k];
+    return sensor_.SensorMmFromPixel(frames_[p.frame]->stars[p.star].measured_px);
+  }
+
   // Unwhitened residual (mm) of star k at the current solution (RefreshMappedCoefficients first).
   Eigen::Vector2d ResidualMm(size_t k) const {
     const auto& p = stars_[k];
     double fx[kMaxFeatures], fy[kMaxFeatures];
     Eigen::Vector2d r;
     Eigen::Matrix<double, 2, 3> unused_rotation, unused_intrinsics;
-    StarCost::LinearizeStar(p.measured_mm, Direction(k), 1.0, quats_[p.frame].data(),
+    StarCost::LinearizeStar(MeasuredMm(k), Direction(k), 1.0, quats_[p.frame].data(),
                             intrinsics_[series_of_frame_[p.frame]].data(), DistortionMm(k, fx, fy), &r,
                             &unused_rotation, &unused_intrinsics);
     return r;
@@ -218,8 +223,10 @@ class JointSolver {
 
   // Residuals (um) of every star with the best pinhole model (no distortion): per-series
   // x0, y0, f and per-frame attitudes, alternating per-frame attitude fits and a linear fit
-  // of x0, y0, f, started from the current solution; NaN for stars of unused frames.
-  std::vector<Eigen::Vector2d> PinholeResidualsUm() const;  // joint_solver_finish.cc
+  // of x0, y0, f, started from the current solution; written to stars[k].residual_uncorrected_um
+  // (one StarSolution per solver star, Finish's order), left NaN for stars of unused frames.
+  // Returns their RMS per axis over the used stars (um).
+  double PinholeResidualsUm(std::vector<StarSolution>* stars) const;  // joint_solver_finish.cc
 
   std::vector<PreparedStar> stars_;  // in frame order: frame i's stars are [frame_first_star_[i], [i + 1])
   std::vector<bool> frame_used_;
@@ -262,11 +269,11 @@ class JointSolver {
   // The features of star k (see SetDegree), num_terms_ + num_harmonics_ values each.
   void StarFeatures(size_t k, double* fx, double* fy) const {
     const auto& p = stars_[k];
-    camera::PolynomialDistortion::BasisValues(degree_, p.measured_mm.x() / norm_radius_mm_,
-                                              p.measured_mm.y() / norm_radius_mm_, fx);
+    const Eigen::Vector2d& px = frames_[p.frame]->stars[p.star].measured_px;
+    const Eigen::Vector2d mm = sensor_.SensorMmFromPixel(px);
+    camera::PolynomialDistortion::BasisValues(degree_, mm.x() / norm_radius_mm_, mm.y() / norm_radius_mm_, fx);
     std::copy(fx, fx + num_terms_, fy);
     if (!num_harmonics_) return;
-    const Eigen::Vector2d& px = frames_[p.frame]->stars[p.star].measured_px;
     double basis[kMaxHarmonics + 1];
     PixelPhaseCorrection::Basis(px.x(), num_harmonics_, basis);
     std::copy(basis, basis + num_harmonics_, fx + num_terms_);
