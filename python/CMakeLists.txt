@@ -1,7 +1,7 @@
 # The `starcal` Python module (pybind11): build/python/starcal.cpython-*.so, installed into
 # lib/python3.X/dist-packages under the prefix (Debian's python3 searches it under /usr/local
 # and /usr), tested by python/tests through ctest (docs/python.md).
-pybind11_add_module(starcal_python MODULE module.cc bind_calibration.cc bind_detect.cc bind_pipeline.cc run_tables.cc)
+pybind11_add_module(starcal_python MODULE module.cc bind_calibration.cc bind_detect.cc bind_pipeline.cc bind_shards.cc run_tables.cc)
 set_target_properties(starcal_python PROPERTIES OUTPUT_NAME starcal
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(starcal_python PRIVATE starcal_calibration starcal_pipeline starcal_report fmt::fmt)

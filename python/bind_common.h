@@ -35,6 +35,8 @@ void BindCalibration(py::module_& module);
 void BindDetect(py::module_& module);
 // starcal.load_catalog, starcal.identify, starcal.calibrate, starcal.run.
 void BindPipeline(py::module_& module);
+// starcal.Shard, starcal.shard_step (the joint fit over shards).
+void BindShards(py::module_& module);
 
 }  // namespace starcal::python
 

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "bind_common.h"
+#include "pipeline_args.h"
 #include "run_tables.h"
 #include "starcal/calibration/calibration.h"
 #include "starcal/core/error.h"
@@ -34,6 +35,8 @@ struct ArrayImage {
 bool IsPath(const py::handle& object) {
   return py::isinstance<py::str>(object) || py::hasattr(object, "__fspath__");
 }
+
+}  // namespace
 
 // A manifest from a path, or from a dict of the manifest's JSON whose frames may give
 // 'detections' as a dict of arrays (starcal.detect's) and 'image' as a 2-D numpy array.
@@ -117,6 +120,8 @@ void RefuseUnknown(const py::dict& kwargs, const char* function) {
     throw OptionsError(std::string(function) + ": unknown option '" + py::str(key).cast<std::string>() + "'");
 }
 
+namespace {
+
 py::array_t<double> QuaternionArray(const Eigen::Quaterniond& q) {
   py::array_t<double> a(4);
   a.mutable_at(0) = q.w(), a.mutable_at(1) = q.x(), a.mutable_at(2) = q.y(), a.mutable_at(3) = q.z();
@@ -189,8 +194,8 @@ Pointing HintFromPython(const py::handle& hint) {
   return PointingFromCamFromIcrs(quat.normalized());
 }
 
+}  // namespace
 
-// The calibration options of keyword arguments named like the CLI's.
 pipeline::CalibrationOptions CalibrationOptionsFrom(const std::string& method, py::dict& kwargs) {
   pipeline::CalibrationOptions c;
   if (method == "joint") c.method = pipeline::CalibrationMethod::kJoint;
@@ -231,6 +236,8 @@ pipeline::CalibrationOptions CalibrationOptionsFrom(const std::string& method, p
   if (auto v = take("pixel_phase"); !v.is_none()) c.pixel_phase_harmonics = v.cast<int>();
   return c;
 }
+
+namespace {
 
 std::unique_ptr<PyRun> RunPipeline(const py::handle& manifest, const std::string& method, const py::handle& catalog,
                                    const std::string& analysis_dir, py::dict kwargs) {

@@ -119,4 +119,5 @@ PYBIND11_MODULE(starcal, m) {
   starcal::python::BindCalibration(m);
   starcal::python::BindDetect(m);
   starcal::python::BindPipeline(m);
+  starcal::python::BindShards(m);
 }

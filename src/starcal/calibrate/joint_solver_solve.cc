@@ -60,7 +60,7 @@ struct SolverState {
 
 }  // namespace
 
-void JointSolver::SolveOnce() {
+void JointSolver::MarkUsedFrames() {
   // Frames with too few used stars are left out.
   const size_t nf = frames_.size();
   std::vector<int> count(nf, 0);
@@ -72,11 +72,16 @@ void JointSolver::SolveOnce() {
     any = any || (frame_used_[i] && count[i] > 0);
   }
   if (!any) throw SolveError("no frame has enough identified stars to calibrate");
+}
+
+void JointSolver::SolveOnce() {
+  MarkUsedFrames();
+  const size_t nf = frames_.size();
   for (auto& q : quats_) {
     const Eigen::Quaterniond u = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
     q = {u.w(), u.x(), u.y(), u.z()};
   }
-  const int loss_kind = options_.loss == "huber" ? 1 : options_.loss == "cauchy" ? 2 : 0;
+  const int loss_kind = LossKind();
   CameraColumns cols = Columns();
   const int np = cols.np, nc = cols.nc, nr = cols.nr, co = cols.coeffs(), ro = cols.refraction();
   const FeatureGram gram = UsedFeatureGram();

@@ -137,6 +137,21 @@ calibrate::ModelSelectionOptions SelectionOptionsFor(const CalibrationOptions& o
 
 }  // namespace
 
+calibrate::JointOptions JointOptionsFor(const CalibrationOptions& o) {
+  calibrate::JointOptions j;
+  j.distortion_degree = o.distortion_degree;
+  j.loss = RobustLossName(o.loss.value_or(RobustLoss::kHuber));
+  j.outlier_threshold = o.outlier_sigma;
+  j.refraction.estimate = o.refraction == RefractionMode::kEstimate;
+  if (o.refraction_zenith_start_icrs) j.refraction.zenith_start_icrs = *o.refraction_zenith_start_icrs;
+  j.sigma_floor_px = o.sigma_floor_px;
+  j.pixel_phase_harmonics = o.pixel_phase_harmonics;
+  // The joint solver's sums run over fixed chunks of frames added in order, so any thread
+  // count gives the same digits (joint_solver_solve.cc).
+  j.num_threads = o.selection_threads;
+  return j;
+}
+
 Calibrator MakeCalibrator(const CalibrationOptions& o, const series::Manifest& m, double focal_start_mm,
                           std::shared_ptr<std::optional<calibrate::ModelSelection>> first_selection) {
   std::string why;
@@ -148,17 +163,7 @@ Calibrator MakeCalibrator(const CalibrationOptions& o, const series::Manifest& m
   const camera::SensorGeometry sensor =
       SensorOf(m, m.camera.parity == Parity::kFlipped ? Parity::kFlipped : Parity::kNormal);
   if (o.method == CalibrationMethod::kJoint) {
-    calibrate::JointOptions j;
-    j.distortion_degree = o.distortion_degree;
-    j.loss = RobustLossName(o.loss.value_or(RobustLoss::kHuber));
-    j.outlier_threshold = o.outlier_sigma;
-    j.refraction.estimate = o.refraction == RefractionMode::kEstimate;
-    if (o.refraction_zenith_start_icrs) j.refraction.zenith_start_icrs = *o.refraction_zenith_start_icrs;
-    j.sigma_floor_px = o.sigma_floor_px;
-    j.pixel_phase_harmonics = o.pixel_phase_harmonics;
-    // The joint solver's sums run over fixed chunks of frames added in order, so any thread
-    // count gives the same digits (joint_solver_solve.cc).
-    j.num_threads = o.selection_threads;
+    const calibrate::JointOptions j = JointOptionsFor(o);
     if (!o.select_degree)
       return [sensor, focal_start_mm, j](const std::vector<calibrate::CalibrationFrame>& frames) {
         return calibrate::CalibrateJoint(frames, sensor, focal_start_mm, j);

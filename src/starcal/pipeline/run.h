@@ -129,6 +129,9 @@ struct RunResult {
   nlohmann::json CalibrationJson(const nlohmann::json& provenance) const;
 };
 
+// The joint fit's options the calibration options describe (the degree given, not chosen).
+calibrate::JointOptions JointOptionsFor(const CalibrationOptions& options);
+
 // The calibrator the options describe, for frames of `manifest`'s camera starting at
 // focal_start_mm. With select_degree every call chooses its model first; the first call's
 // choice is kept in *first_selection (may be null). Throws OptionsError for options the

@@ -228,6 +228,17 @@ class JointSolver {
   // Returns their RMS per axis over the used stars (um).
   double PinholeResidualsUm(std::vector<StarSolution>* stars) const;  // joint_solver_finish.cc
 
+  // The reduced normal equations of the camera at a fixed camera (shards.h; joint_solver_shard.cc):
+  // sets the degree, intrinsics [u0, v0, f] (mm) of every series and the free coefficients;
+  // fits every frame's attitude with the camera held (Gauss-Newton with the options' robust
+  // loss, outlier rounds as Fit's), then eliminates the attitudes:
+  //   information = sum_i (C_i - B_i^T A_i^-1 B_i),  gradient = sum_i (g_p,i - B_i^T A_i^-1 g_i),
+  // the sums of Accumulate's blocks over the used frames (the robust weights; cost = 1/2 sum rho).
+  // *chi2 is sum |r|^2 of the used stars at unit weights.
+  void ReduceAtCamera(int degree, const std::array<double, 3>& intrinsics, const std::vector<double>& coeffs,
+                      Eigen::MatrixXd* information, Eigen::VectorXd* gradient, double* cost, double* chi2);
+  bool sigma_known() const { return sigma_known_; }
+
   std::vector<PreparedStar> stars_;  // in frame order: frame i's stars are [frame_first_star_[i], [i + 1])
   std::vector<bool> frame_used_;
   int iterations_ = 0;
@@ -360,6 +371,12 @@ class JointSolver {
   };
   FeatureGram UsedFeatureGram() const;
   void Accumulate(int loss_kind, double loss_scale, const FeatureGram& gram, NormalEquations* ne) const;
+  // The options' loss as Accumulate's loss_kind.
+  int LossKind() const { return options_.loss == "huber" ? 1 : options_.loss == "cauchy" ? 2 : 0; }
+  // Marks the frames with at least min_stars_per_frame used stars as used; throws SolveError when none.
+  void MarkUsedFrames();
+  // Gauss-Newton on every used frame's attitude with the camera held (ReduceAtCamera).
+  void FitAttitudesAtFixedCamera();
 
   // One robust least-squares solve of the current problem (joint_solver_solve.cc): a
   // Levenberg-Marquardt on the reduced camera system, the attitudes eliminated frame by frame.
