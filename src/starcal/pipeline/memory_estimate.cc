@@ -13,8 +13,8 @@
 namespace starcal::pipeline {
 namespace {
 
-constexpr int64_t kBaseBytes = 40LL << 20;         // the process, catalogue, libraries
-constexpr int64_t kBytesPerObservation = 600;      // per star observation, all stages (measured 460)
+constexpr int64_t kBaseBytes = 64LL << 20;         // the process, catalogue, libraries
+constexpr int64_t kBytesPerObservation = 250;      // per star observation, all stages (measured 200-230)
 constexpr int64_t kCsvBytesPerRow = 100;
 constexpr int64_t kImageStarsGuess = 300;
 
@@ -68,9 +68,12 @@ void CheckRunMemory(const series::Manifest& m, int64_t budget_bytes) {
   }
   const MemoryEstimate e = EstimateRunMemory(m);
   if (e.peak_bytes <= budget_bytes) return;
-  throw InputError(m.path, fmt::format("calibrating {} frames (~{} stars) needs about {:.1f} GB, more than the {:.1f} GB "
-                                       "{}; calibrate a subset or shards of the frames (docs/performance.md)",
-                                       e.frames, e.star_observations, e.peak_bytes / 1e9, budget_bytes / 1e9,
+  const auto gb = [](int64_t bytes) {  // two decimals below 10 GB
+    return fmt::format(bytes < 10'000'000'000LL ? "{:.2f}" : "{:.1f}", bytes / 1e9);
+  };
+  throw InputError(m.path, fmt::format("calibrating {} frames (~{} stars) needs about {} GB, more than the {} GB {}; "
+                                       "calibrate a subset, or shards of the frames (docs/calibration.md, Shards)",
+                                       e.frames, e.star_observations, gb(e.peak_bytes), gb(budget_bytes),
                                        available ? "available" : "allowed"));
 }
 

@@ -1,10 +1,10 @@
 #pragma once
 // What calibrating a series will need in memory, estimated before any work, so that a series too
 // large for the machine is refused up front with the memory it would need (issue 18) instead of
-// being killed hours later. Model (docs/performance.md): peak = 40 MiB + 600 bytes per star
+// being killed hours later. Model (docs/performance.md): peak = 64 MiB + 250 bytes per star
 // observation, above the peak RSS of `starcal calibrate` (model selection included) on
-// simulated OG-VT series of ~300 stars per frame: 42 MB at 72 frames, 114 MB at 720, 247 MB at
-// 2000, 1719 MB at 20,000 (the model gives 55, 172, 402, 3364 MB).
+// simulated OG-VT series of ~280-300 stars per frame: 190 MB at 2000 frames, 5549 MB at 100,000
+// (27.7 M stars; the model gives 210 and 6986 MB).
 #include <cstdint>
 #include <string>
 
