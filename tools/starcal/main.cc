@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "common.h"
 #include "starcal/core/error.h"
+#include "starcal/core/file_checksum.h"
 #include "starcal/core/output_set.h"
 
 namespace starcal::cli {
@@ -82,6 +83,9 @@ int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   FLAGS_minloglevel = google::GLOG_FATAL;
   google::InitGoogleLogging(argv[0]);
+  // Every command that reads a manifest checksums its inputs (provenance): a FITS image is hashed
+  // as it is read, so its checksum does not read the file a second time.
+  starcal::SetRememberReadChecksums(true);
   CLI::App app{"starcal " STARCAL_VERSION
                ": geometric calibration of star trackers from images of the real starry sky"};
   app.require_subcommand(1);

@@ -1,6 +1,7 @@
 #include "starcal/core/file_checksum.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <xxhash.h>
 
@@ -9,7 +10,11 @@
 #include <cerrno>
 #include <cstring>
 #include <exception>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <thread>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -18,13 +23,99 @@
 
 namespace starcal {
 
+namespace {
+std::string ChecksumText(XXH64_hash_t h) {
+  return fmt::format("xxh3_64:{:016x}", static_cast<unsigned long long>(h));
+}
+std::atomic<bool> g_remember_read_checksums{false};
+}  // namespace
+
+// The checksums remembered by ReadChecksum::Finish, by (device, inode); at most kMaxEntries
+// (then it starts again empty: a series of more frames re-reads the older ones for its checksums).
+struct ReadChecksumMemo {
+  using Identity = ReadChecksum::Identity;
+  static constexpr size_t kMaxEntries = 1 << 16;
+  std::mutex mutex;
+  std::map<std::pair<uint64_t, uint64_t>, std::pair<Identity, std::string>> entries;
+
+  static ReadChecksumMemo& Get() {
+    static ReadChecksumMemo memo;
+    return memo;
+  }
+  static std::optional<Identity> IdentityOf(const struct stat& st) {
+    if (!S_ISREG(st.st_mode)) return std::nullopt;
+    Identity id;
+    id.device = static_cast<uint64_t>(st.st_dev);
+    id.inode = static_cast<uint64_t>(st.st_ino);
+    id.size = static_cast<uint64_t>(st.st_size);
+    id.mtime_ns = static_cast<int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+    id.ctime_ns = static_cast<int64_t>(st.st_ctim.tv_sec) * 1000000000 + st.st_ctim.tv_nsec;
+    return id;
+  }
+  void Remember(const Identity& id, std::string checksum) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (entries.size() >= kMaxEntries) entries.clear();
+    entries[{id.device, id.inode}] = {id, std::move(checksum)};
+  }
+  std::optional<std::string> Find(const std::string& path) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (entries.empty()) return std::nullopt;
+    }
+    struct stat st {};
+    if (::stat(path.c_str(), &st) != 0) return std::nullopt;
+    const std::optional<Identity> id = IdentityOf(st);
+    if (!id) return std::nullopt;
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = entries.find({id->device, id->inode});
+    if (it == entries.end() || !(it->second.first == *id)) return std::nullopt;
+    return it->second.second;
+  }
+};
+
+void SetRememberReadChecksums(bool on) { g_remember_read_checksums = on; }
+bool RememberReadChecksums() { return g_remember_read_checksums; }
+
+ReadChecksum::ReadChecksum(const std::string& path, int fd) : fd_(fd) {
+  if (!RememberReadChecksums()) return;
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return;
+  const std::optional<Identity> id = ReadChecksumMemo::IdentityOf(st);
+  if (!id) return;
+  XXH3_state_t* state = XXH3_createState();
+  if (state == nullptr || XXH3_64bits_reset(state) != XXH_OK) {
+    XXH3_freeState(state);
+    return;
+  }
+  identity_ = *id;
+  state_ = state;
+}
+
+ReadChecksum::~ReadChecksum() { XXH3_freeState(static_cast<XXH3_state_t*>(state_)); }
+
+void ReadChecksum::Update(const void* data, size_t bytes) {
+  if (state_ == nullptr) return;
+  XXH3_64bits_update(static_cast<XXH3_state_t*>(state_), data, bytes);
+  hashed_bytes_ += bytes;
+}
+
+bool ReadChecksum::Finish() {
+  if (state_ == nullptr || hashed_bytes_ != identity_.size) return false;
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) return false;
+  const std::optional<Identity> now = ReadChecksumMemo::IdentityOf(st);
+  if (!now || !(*now == identity_)) return false;
+  ReadChecksumMemo::Get().Remember(identity_, ChecksumText(XXH3_64bits_digest(static_cast<XXH3_state_t*>(state_))));
+  return true;
+}
+
 std::string BytesChecksum(const std::string& bytes) {
-  return fmt::format("xxh3_64:{:016x}",
-                     static_cast<unsigned long long>(XXH3_64bits(bytes.data(), bytes.size())));
+  return ChecksumText(XXH3_64bits(bytes.data(), bytes.size()));
 }
 
 std::string FileChecksum(const std::string& path) {
   CheckInputFile(path);  // regular files only: a FIFO or /dev/zero would never end
+  if (std::optional<std::string> remembered = ReadChecksumMemo::Get().Find(path)) return *remembered;
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
   ::posix_fadvise(fd, 0, 0, POSIX_FADV_SEQUENTIAL);
@@ -51,7 +142,7 @@ std::string FileChecksum(const std::string& path) {
   const XXH64_hash_t h = XXH3_64bits_digest(state);
   XXH3_freeState(state);
   ::close(fd);
-  return fmt::format("xxh3_64:{:016x}", static_cast<unsigned long long>(h));
+  return ChecksumText(h);
 }
 
 std::vector<std::string> FileChecksums(const std::vector<std::string>& paths, int num_threads, bool throw_on_error) {

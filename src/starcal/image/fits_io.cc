@@ -1,16 +1,24 @@
 // FITS reading and 16-bit writing through CFITSIO.
+#include <fcntl.h>
 #include <fitsio.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/file_checksum.h"
 #include "starcal/core/input_file.h"
 #include "starcal/core/output_set.h"
 #include "starcal/image/image_io.h"
@@ -79,6 +87,75 @@ bool IsFitsKeyword(const std::string& key) {
   return true;
 }
 
+// A descriptor closed on scope exit.
+struct FdCloser {
+  int fd = -1;
+  ~FdCloser() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+// Reads `bytes` bytes at `offset` of `fd` into `dest`; throws InputError naming `path` when the
+// file ends first or cannot be read.
+void ReadAt(int fd, const std::string& path, char* dest, size_t bytes, long long offset) {
+  while (bytes > 0) {
+    const ssize_t got = ::pread(fd, dest, bytes, static_cast<off_t>(offset));
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) throw InputError(path, std::string("cannot read FITS pixels: ") + std::strerror(errno));
+    if (got == 0) throw InputError(path, "cannot read FITS pixels: truncated FITS file");
+    dest += got;
+    bytes -= static_cast<size_t>(got);
+    offset += got;
+  }
+}
+
+// Hashes bytes [begin, end) of `fd` into `checksum` (an uninitialised buffer of at most 1 MiB:
+// FITS headers and trailers are a few 2880-byte blocks).
+void HashRange(int fd, const std::string& path, long long begin, long long end, ReadChecksum* checksum) {
+  if (end <= begin) return;
+  const size_t size = static_cast<size_t>(std::min<long long>(end - begin, 1 << 20));
+  std::unique_ptr<char[]> block(new char[size]);
+  for (long long at = begin; at < end;) {
+    const size_t want = static_cast<size_t>(std::min<long long>(end - at, static_cast<long long>(size)));
+    ReadAt(fd, path, block.get(), want, at);
+    checksum->Update(block.get(), want);
+    at += static_cast<long long>(want);
+  }
+}
+
+// The pixels of a 16-bit unsigned image (BITPIX 16, BZERO 32768, BSCALE 1) read straight into
+// `pixels` (n values) from byte `data_start` of the file, without CFITSIO's buffers: big-endian
+// int16 to uint16 is a byte swap and a flip of the sign bit, done in 1 MiB blocks while they are
+// in the cache. The whole file is hashed on the way when ReadChecksum is active (core/file_checksum.h),
+// so the provenance checksum does not read it again. Returns false (nothing read) unless the file
+// is a plain FITS file (starts "SIMPLE  ="; not one CFITSIO decompresses on opening).
+bool ReadUnsigned16(const std::string& path, long long data_start, long long n, uint16_t* pixels) {
+  FdCloser file;
+  file.fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (file.fd < 0) throw InputError(path, std::string("cannot open FITS file: ") + std::strerror(errno));
+  char magic[9] = {};
+  if (::pread(file.fd, magic, sizeof(magic), 0) != static_cast<ssize_t>(sizeof(magic)) ||
+      std::memcmp(magic, "SIMPLE  =", sizeof(magic)) != 0)
+    return false;
+  ReadChecksum checksum(path, file.fd);
+  struct stat st {};
+  const long long file_bytes = ::fstat(file.fd, &st) == 0 ? static_cast<long long>(st.st_size) : -1;
+  if (checksum.active()) HashRange(file.fd, path, 0, data_start, &checksum);
+  constexpr long long kBlockPixels = (1 << 20) / 2;
+  for (long long first = 0; first < n; first += kBlockPixels) {
+    const long long count = std::min(kBlockPixels, n - first);
+    uint16_t* block = pixels + first;
+    ReadAt(file.fd, path, reinterpret_cast<char*>(block), static_cast<size_t>(count) * 2, data_start + 2 * first);
+    checksum.Update(block, static_cast<size_t>(count) * 2);
+    for (long long i = 0; i < count; ++i) block[i] = static_cast<uint16_t>(__builtin_bswap16(block[i]) ^ 0x8000u);
+  }
+  if (checksum.active()) {
+    HashRange(file.fd, path, data_start + 2 * n, file_bytes, &checksum);
+    checksum.Finish();
+  }
+  return true;
+}
+
 }  // namespace
 
 Image ReadFits(const std::string& path) {
@@ -111,8 +188,8 @@ Image ReadFits(const std::string& path) {
       throw InputError(path, "FITS data cube (NAXIS = " + std::to_string(naxis) + ") is not supported");
     }
     internal::CheckImageSize(path, naxes[0], naxes[1], PixelFormat::kFloat32);  // the larger storage
+    LONGLONG header_start = 0, data_start = 0, data_end = 0;
     {  // the data must fit in the file (FITS data are never compressed in an image HDU)
-      LONGLONG header_start = 0, data_start = 0, data_end = 0;
       fits_get_hduaddrll(closer.file, &header_start, &data_start, &data_end, &status);
       std::error_code ignored;
       const auto file_size = std::filesystem::file_size(path, ignored);
@@ -121,6 +198,7 @@ Image ReadFits(const std::string& path) {
         throw InputError(path, "truncated FITS file: " + std::to_string(file_size) + " bytes, the image needs " +
                                    std::to_string(needed));
       }
+      if (status != 0) data_start = -1;  // unknown: CFITSIO reads the pixels
       status = 0;
     }
     int equivalent_type = 0;
@@ -132,12 +210,18 @@ Image ReadFits(const std::string& path) {
     const PixelFormat format = equivalent_type == BYTE_IMG     ? PixelFormat::kUint8
                                : equivalent_type == USHORT_IMG ? PixelFormat::kUint16
                                                                : PixelFormat::kFloat32;
-    Image image(static_cast<int>(naxes[0]), static_cast<int>(naxes[1]), format);
+    // Every pixel is read below (or the read throws): no zero fill.
+    Image image = Image::Uninitialised(static_cast<int>(naxes[0]), static_cast<int>(naxes[1]), format);
     ReadHeader(closer.file, &image);
     long first_pixel[3] = {1, 1, 1};
     const long long n = static_cast<long long>(naxes[0]) * naxes[1];
     int any_null = 0;
-    if (format == PixelFormat::kUint16 && bitpix == SHORT_IMG) {
+    const bool tile_compressed = fits_is_compressed_image(closer.file, &status) != 0 || status != 0;
+    status = 0;
+    if (format == PixelFormat::kUint16 && bitpix == SHORT_IMG && data_start >= 0 && !tile_compressed &&
+        ReadUnsigned16(path, data_start, n, image.u16_row(0))) {
+      // read without CFITSIO's buffers
+    } else if (format == PixelFormat::kUint16 && bitpix == SHORT_IMG) {
       // BZERO 32768, BSCALE 1: read the stored int16 unscaled and flip the sign bit, 3-4x faster
       // than CFITSIO's scaled conversion to TUSHORT.
       fits_set_bscale(closer.file, 1.0, 0.0, &status);

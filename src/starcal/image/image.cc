@@ -57,8 +57,9 @@ void CheckImageBudget(const std::string& source, long long width_px, long long h
                                  std::to_string(kMaxImageBytes >> 20) + " MiB budget of one image");
 }
 
-Image::Image(int width_px, int height_px, PixelFormat format)
-    : width_px_(width_px), height_px_(height_px), format_(format) {
+namespace {
+// Pixel count of an owning image; throws OptionsError for a size that is not positive or over budget.
+size_t CheckedPixelCount(int width_px, int height_px) {
   if (width_px <= 0 || height_px <= 0) {
     throw OptionsError("Image: size must be positive, got " + std::to_string(width_px) + " x " +
                        std::to_string(height_px));
@@ -67,11 +68,32 @@ Image::Image(int width_px, int height_px, PixelFormat format)
   if (static_cast<long long>(n) > kMaxImagePixels)
     throw OptionsError("Image: " + std::to_string(width_px) + " x " + std::to_string(height_px) +
                        " px is more than the " + std::to_string(kMaxImagePixels >> 20) + " Mpx budget of one image");
+  return n;
+}
+}  // namespace
+
+Image::Image(int width_px, int height_px, PixelFormat format)
+    : width_px_(width_px), height_px_(height_px), format_(format) {
+  const size_t n = CheckedPixelCount(width_px, height_px);
   if (is_integer()) {
     u16_.assign(n, 0);
   } else {
     f32_.assign(n, 0.0f);
   }
+}
+
+Image Image::Uninitialised(int width_px, int height_px, PixelFormat format) {
+  const size_t n = CheckedPixelCount(width_px, height_px);
+  Image image;
+  image.width_px_ = width_px;
+  image.height_px_ = height_px;
+  image.format_ = format;
+  if (image.is_integer()) {
+    image.u16_.resize(n);  // default-initialised: PixelAllocator::construct(p) sets nothing
+  } else {
+    image.f32_.resize(n);
+  }
+  return image;
 }
 
 namespace {

@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace starcal::image {
@@ -24,6 +25,15 @@ struct PixelAllocator {
   PixelAllocator(const PixelAllocator<U>&) {}
   T* allocate(size_t n) { return static_cast<T*>(AllocatePixelBlock(n * sizeof(T))); }
   void deallocate(T* p, size_t) noexcept { FreePixelBlock(p); }
+  // resize() default-initialises (pixels not set: Image::Uninitialised); assign(n, v) sets them.
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
   template <class U>
   bool operator==(const PixelAllocator<U>&) const { return true; }
   template <class U>
@@ -48,6 +58,9 @@ class Image {
   Image() = default;
   // A zero-filled image; throws OptionsError unless width_px, height_px > 0.
   Image(int width_px, int height_px, PixelFormat format);
+  // An image whose pixel values are not set (for a reader that writes every pixel: no zero fill
+  // of memory it overwrites); same checks as the constructor.
+  static Image Uninitialised(int width_px, int height_px, PixelFormat format);
   // A read-only view of pixels the caller owns and keeps alive while the view is used (e.g. a
   // C-contiguous numpy array): row-major, width_px values per row, no copy. format kUint16 for
   // u16 data (kUint8 for u16 data holding 0..255), kFloat32 for f32 data. The mutable row
