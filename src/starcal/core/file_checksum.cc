@@ -11,6 +11,7 @@
 #include <cstring>
 #include <exception>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -114,7 +115,7 @@ std::string BytesChecksum(const std::string& bytes) {
 }
 
 std::string FileChecksum(const std::string& path) {
-  CheckInputFile(path);  // regular files only: a FIFO or /dev/zero would never end
+  const uint64_t size = CheckInputFile(path);  // regular files only: a FIFO or /dev/zero would never end
   if (std::optional<std::string> remembered = ReadChecksumMemo::Get().Find(path)) return *remembered;
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
@@ -126,9 +127,12 @@ std::string FileChecksum(const std::string& path) {
     throw Error(path + ": cannot allocate the checksum state");
   }
   // 1 MiB reads: large enough that the copy from the page cache, not the system calls, sets the pace.
-  std::vector<char> buf(1 << 20);
+  // The buffer is not zero-filled and no larger than the file (+1 to see its end in one read): a
+  // small file (a manifest) costs no page faults for a mebibyte it never uses.
+  const size_t buf_size = static_cast<size_t>(std::min<uint64_t>(size + 1, 1 << 20));
+  std::unique_ptr<char[]> buf(new char[buf_size]);
   for (;;) {
-    const ssize_t n = ::read(fd, buf.data(), buf.size());
+    const ssize_t n = ::read(fd, buf.get(), buf_size);
     if (n == 0) break;
     if (n < 0) {
       if (errno == EINTR) continue;
@@ -137,7 +141,7 @@ std::string FileChecksum(const std::string& path) {
       ::close(fd);
       throw InputError(path, std::string("cannot read file: ") + std::strerror(err));
     }
-    XXH3_64bits_update(state, buf.data(), static_cast<size_t>(n));
+    XXH3_64bits_update(state, buf.get(), static_cast<size_t>(n));
   }
   const XXH64_hash_t h = XXH3_64bits_digest(state);
   XXH3_freeState(state);
