@@ -2,11 +2,18 @@
 // version against the serial one, and errors naming the file.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <ctime>
 
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
+#include <cstdint>
 #include <random>
+#include <vector>
 
 #include "starcal/core/error.h"
 #include "starcal/core/file_checksum.h"
@@ -66,6 +73,67 @@ TEST(FileChecksum, UnreadableFileIsAnInputErrorNamingIt) {
   const auto sums = FileChecksums({present, missing}, 2, /*throw_on_error=*/false);
   EXPECT_EQ(sums[0], FileChecksum(present));
   EXPECT_EQ(sums[1], "");
+}
+
+}  // namespace
+}  // namespace starcal
+
+namespace starcal {
+namespace {
+
+// Sets the modification time of `path` to `seconds` ago.
+void SetAgeSeconds(const std::string& path, int seconds) {
+  struct timespec times[2];
+  ::clock_gettime(CLOCK_REALTIME, &times[0]);
+  times[0].tv_sec -= seconds;
+  times[1] = times[0];
+  ASSERT_EQ(::utimensat(AT_FDCWD, path.c_str(), times, 0), 0);
+}
+
+// Reads `path` whole through ReadChecksum in pieces of `piece` bytes (or `stop_after` bytes only).
+bool HashWhileReading(const std::string& path, size_t piece, size_t stop_after = SIZE_MAX) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  EXPECT_GE(fd, 0);
+  ReadChecksum checksum(path, fd);
+  std::vector<char> buf(piece);
+  size_t total = 0;
+  for (ssize_t n; total < stop_after && (n = ::read(fd, buf.data(), std::min(piece, stop_after - total))) > 0;) {
+    checksum.Update(buf.data(), static_cast<size_t>(n));
+    total += static_cast<size_t>(n);
+  }
+  const bool remembered = checksum.Finish();
+  ::close(fd);
+  return remembered;
+}
+
+// A checksum computed while a reader reads the file equals the one of its bytes, is remembered
+// only for a file read whole and unchanged, and only when remembering is on.
+TEST(ReadChecksum, RememberedOnlyForTheWholeUnchangedFile) {
+  std::mt19937_64 rng(11);
+  std::string bytes((size_t{1} << 20) + 333, '\0');
+  for (auto& c : bytes) c = static_cast<char>(rng());
+  const std::string path = Scratch("read_checksum");
+  WriteBytes(path, bytes);
+  const std::string expected = BytesChecksum(bytes);
+  SetRememberReadChecksums(true);
+  EXPECT_FALSE(HashWhileReading(path, 4096));  // just written: could still change unseen
+  SetAgeSeconds(path, 3600);
+  SetRememberReadChecksums(false);
+  EXPECT_FALSE(HashWhileReading(path, 4096));
+  EXPECT_FALSE(RememberedFileChecksum(path).has_value());
+  SetRememberReadChecksums(true);
+  EXPECT_FALSE(HashWhileReading(path, 4096, bytes.size() - 1));  // one byte short
+  EXPECT_FALSE(RememberedFileChecksum(path).has_value());
+  EXPECT_TRUE(HashWhileReading(path, 77777));
+  ASSERT_TRUE(RememberedFileChecksum(path).has_value());
+  EXPECT_EQ(*RememberedFileChecksum(path), expected);
+  EXPECT_EQ(FileChecksum(path), expected);
+  // Rewritten in place (same inode and size, new bytes): the remembered value is not used.
+  bytes[5] ^= 1;
+  WriteBytes(path, bytes);
+  EXPECT_FALSE(RememberedFileChecksum(path).has_value());
+  EXPECT_EQ(FileChecksum(path), BytesChecksum(bytes));
+  SetRememberReadChecksums(false);
 }
 
 }  // namespace

@@ -1,14 +1,22 @@
 // Readers and the FITS writer, on files written by the format libraries themselves, on the
 // real tetra3 frames, and on corrupted copies.
+#include <fcntl.h>
+#include <fitsio.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
+#include <optional>
 #include <random>
 
 #include "starcal/core/error.h"
+#include "starcal/core/file_checksum.h"
 #include "starcal/image/image_io.h"
 #include "starcal/image/pixel_mask.h"
 #include "write_helpers.h"
@@ -65,6 +73,69 @@ TEST(ReadFits, EveryBitpixWithScaling) {
       EXPECT_DOUBLE_EQ(image.MetadataNumber("EXPTIME").value(), 0.4);
       for (int y : {0, 5, 22})
         for (int x : {0, 17, 36}) EXPECT_DOUBLE_EQ(image.at(x, y), c.bzero + c.bscale * Pattern(x, y, 200));
+    }
+  }
+}
+
+// Writes a 16-bit unsigned FITS of Pattern(x, y, 65535) (primary HDU) followed by a second image
+// HDU of 3 x 3 bytes, with CFITSIO itself.
+void WriteTwoHduFits(const std::string& path, int width, int height) {
+  std::filesystem::remove(path);
+  fitsfile* f = nullptr;
+  int status = 0;
+  long naxes[2] = {width, height};
+  fits_create_diskfile(&f, path.c_str(), &status);
+  fits_create_img(f, USHORT_IMG, 2, naxes, &status);
+  std::vector<uint16_t> pixels(static_cast<size_t>(width) * height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) pixels[static_cast<size_t>(y) * width + x] = static_cast<uint16_t>(Pattern(x, y, 65535));
+  long first[2] = {1, 1};
+  fits_write_pix(f, TUSHORT, first, static_cast<long>(pixels.size()), pixels.data(), &status);
+  long small[2] = {3, 3};
+  fits_create_img(f, BYTE_IMG, 2, small, &status);
+  unsigned char bytes[9] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  fits_write_pix(f, TBYTE, first, 9, bytes, &status);
+  fits_close_file(f, &status);
+  ASSERT_EQ(status, 0);
+}
+
+// 16-bit unsigned pixels are read without CFITSIO's conversion (image/fits_io.cc ReadUnsigned16,
+// 1 MiB blocks): every pixel as written, over several blocks and with the image in the primary HDU
+// (another HDU after it) or in an extension; with remembering on (core/file_checksum.h), the
+// checksum of the whole file, computed while reading, is the checksum of its bytes.
+TEST(ReadFits, Unsigned16OverSeveralBlocksAndItsChecksumWhileReading) {
+  const int width = 1031, height = 1021;  // 1.05 M pixels: two full 512 Ki-pixel blocks and a part
+  const std::string two_hdus = Dir() + "/u16_two_hdus.fits", in_extension = Dir() + "/u16_extension.fits";
+  WriteTwoHduFits(two_hdus, width, height);
+  testing::WriteTestFits(in_extension, 16, 32768, 1, width, height, /*empty_primary=*/true);
+  for (const std::string& path : {two_hdus, in_extension}) {
+    SCOPED_TRACE(path);
+    const unsigned max_value = path == two_hdus ? 65535 : 200;
+    const double offset = path == two_hdus ? 0 : 32768;
+    for (bool remember : {false, true}) {
+      // Made old enough to be remembered (a file modified in the last 3 s is not).
+      struct timespec times[2] = {{0, UTIME_NOW}, {0, UTIME_NOW}};
+      ::clock_gettime(CLOCK_REALTIME, &times[0]);
+      times[0].tv_sec -= 3600;
+      times[1] = times[0];
+      ASSERT_EQ(::utimensat(AT_FDCWD, path.c_str(), times, 0), 0);
+      SetRememberReadChecksums(remember);
+      const Image image = ReadImage(path);
+      SetRememberReadChecksums(false);
+      ASSERT_EQ(image.format(), PixelFormat::kUint16);
+      ASSERT_EQ(image.width_px(), width);
+      ASSERT_EQ(image.height_px(), height);
+      long long wrong = 0;
+      for (int y = 0; y < height; ++y) {
+        const uint16_t* row = image.u16_row(y);
+        for (int x = 0; x < width; ++x) wrong += row[x] != offset + Pattern(x, y, max_value);
+      }
+      EXPECT_EQ(wrong, 0);
+      std::ifstream in(path, std::ios::binary);
+      const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const std::optional<std::string> remembered = RememberedFileChecksum(path);
+      EXPECT_EQ(remembered.has_value(), remember);
+      if (remembered) EXPECT_EQ(*remembered, BytesChecksum(bytes));
     }
   }
 }

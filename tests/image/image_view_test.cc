@@ -51,5 +51,24 @@ TEST(ImageView, IsReadOnlyAndChecksItsArguments) {
   EXPECT_EQ(owned.at(1, 1), 42.0);
 }
 
+// Image::Uninitialised (for readers that write every pixel): the sizes checked as for the
+// constructor, owning and writable storage of the format's kind.
+TEST(ImageUninitialised, ChecksItsSizeAndOwnsWritablePixels) {
+  EXPECT_THROW(Image::Uninitialised(0, 5, PixelFormat::kUint16), OptionsError);
+  EXPECT_THROW(Image::Uninitialised(5, -1, PixelFormat::kFloat32), OptionsError);
+  EXPECT_THROW(Image::Uninitialised(1 << 20, 1 << 20, PixelFormat::kUint16), OptionsError);  // over budget
+  Image u16 = Image::Uninitialised(3000, 2000, PixelFormat::kUint16);  // 12 MB: a 2 MB-aligned block
+  EXPECT_FALSE(u16.is_view());
+  EXPECT_EQ(u16.width_px(), 3000);
+  EXPECT_EQ(u16.height_px(), 2000);
+  u16.u16_row(1999)[2999] = 65535;
+  EXPECT_EQ(u16.at(2999, 1999), 65535.0);
+  EXPECT_THROW(u16.f32_row(0), Error);
+  Image f32 = Image::Uninitialised(4, 3, PixelFormat::kFloat32);
+  f32.set(3, 2, -1.5);
+  EXPECT_EQ(f32.at(3, 2), -1.5);
+  EXPECT_THROW(f32.u16_row(0), Error);
+}
+
 }  // namespace
 }  // namespace starcal::image

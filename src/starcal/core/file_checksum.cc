@@ -15,6 +15,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <ctime>
 #include <utility>
 
 #include <fmt/format.h>
@@ -76,6 +77,7 @@ struct ReadChecksumMemo {
 
 void SetRememberReadChecksums(bool on) { g_remember_read_checksums = on; }
 bool RememberReadChecksums() { return g_remember_read_checksums; }
+std::optional<std::string> RememberedFileChecksum(const std::string& path) { return ReadChecksumMemo::Get().Find(path); }
 
 ReadChecksum::ReadChecksum(const std::string& path, int fd) : fd_(fd) {
   if (!RememberReadChecksums()) return;
@@ -106,6 +108,14 @@ bool ReadChecksum::Finish() {
   if (::fstat(fd_, &st) != 0) return false;
   const std::optional<Identity> now = ReadChecksumMemo::IdentityOf(st);
   if (!now || !(*now == identity_)) return false;
+  // A file modified less than kRacySeconds ago is not remembered: a later write within the same
+  // tick of the file system's clock (coarse, or 1-2 s on some file systems) could leave its
+  // modification time as it is. Older, any write changes it.
+  constexpr int64_t kRacySeconds = 3;
+  struct timespec clock {};
+  if (::clock_gettime(CLOCK_REALTIME, &clock) != 0) return false;
+  const int64_t now_ns = static_cast<int64_t>(clock.tv_sec) * 1000000000 + clock.tv_nsec;
+  if (identity_.mtime_ns > now_ns - kRacySeconds * 1000000000) return false;
   ReadChecksumMemo::Get().Remember(identity_, ChecksumText(XXH3_64bits_digest(static_cast<XXH3_state_t*>(state_))));
   return true;
 }
@@ -116,7 +126,7 @@ std::string BytesChecksum(const std::string& bytes) {
 
 std::string FileChecksum(const std::string& path) {
   const uint64_t size = CheckInputFile(path);  // regular files only: a FIFO or /dev/zero would never end
-  if (std::optional<std::string> remembered = ReadChecksumMemo::Get().Find(path)) return *remembered;
+  if (std::optional<std::string> remembered = RememberedFileChecksum(path)) return *remembered;
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError(path, std::string("cannot open file: ") + std::strerror(errno));
   ::posix_fadvise(fd, 0, 0, POSIX_FADV_SEQUENTIAL);

@@ -4,6 +4,7 @@
 // hashes at memory speed (~10+ GB/s a core), so checksumming costs about one read of the file.
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,9 +21,14 @@ std::string FileChecksum(const std::string& path);
 void SetRememberReadChecksums(bool on);
 bool RememberReadChecksums();
 
+// The checksum a ReadChecksum remembered for `path`, if any and the file is unchanged since.
+std::optional<std::string> RememberedFileChecksum(const std::string& path);
+
 // The checksum of a file computed while a reader reads it through its descriptor, every byte
-// once and in order. Finish() remembers it for FileChecksum when every byte was hashed and the
-// file (device, inode, size, modification and change times) did not change while it was read.
+// once and in order. Finish() remembers it for FileChecksum when every byte was hashed, the file
+// (device, inode, size, modification and change times) did not change while it was read and it
+// was last modified at least 3 s before (a newer file could change within one tick of the file
+// system's clock without its times changing). Remembered values are used while those stay the same.
 // Does nothing unless RememberReadChecksums() is on.
 class ReadChecksum {
  public:
