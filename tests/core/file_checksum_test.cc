@@ -81,7 +81,7 @@ TEST(FileChecksum, UnreadableFileIsAnInputErrorNamingIt) {
 namespace starcal {
 namespace {
 
-// Sets the modification time of `path` to `seconds` ago.
+// Sets the modification time of `path` to `seconds` ago (negative: in the future).
 void SetAgeSeconds(const std::string& path, int seconds) {
   struct timespec times[2];
   ::clock_gettime(CLOCK_REALTIME, &times[0]);
@@ -116,7 +116,11 @@ TEST(ReadChecksum, RememberedOnlyForTheWholeUnchangedFile) {
   WriteBytes(path, bytes);
   const std::string expected = BytesChecksum(bytes);
   SetRememberReadChecksums(true);
-  EXPECT_FALSE(HashWhileReading(path, 4096));  // just written: could still change unseen
+  // Modified "now" (in the future here, so that no delay of this test can make it old): a later
+  // write in the same clock tick could go unseen, so it is not remembered.
+  SetAgeSeconds(path, -3600);
+  EXPECT_FALSE(HashWhileReading(path, 4096));
+  EXPECT_FALSE(RememberedFileChecksum(path).has_value());
   SetAgeSeconds(path, 3600);
   SetRememberReadChecksums(false);
   EXPECT_FALSE(HashWhileReading(path, 4096));

@@ -113,7 +113,7 @@ TEST(ReadFits, Unsigned16OverSeveralBlocksAndItsChecksumWhileReading) {
     const unsigned max_value = path == two_hdus ? 65535 : 200;
     const double offset = path == two_hdus ? 0 : 32768;
     for (bool remember : {false, true}) {
-      // Made old enough to be remembered (a file modified in the last 3 s is not).
+      // Made old enough to be remembered (a file modified in the last 0.1 s is not).
       struct timespec times[2] = {{0, UTIME_NOW}, {0, UTIME_NOW}};
       ::clock_gettime(CLOCK_REALTIME, &times[0]);
       times[0].tv_sec -= 3600;
@@ -135,7 +135,9 @@ TEST(ReadFits, Unsigned16OverSeveralBlocksAndItsChecksumWhileReading) {
       const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
       const std::optional<std::string> remembered = RememberedFileChecksum(path);
       EXPECT_EQ(remembered.has_value(), remember);
-      if (remembered) EXPECT_EQ(*remembered, BytesChecksum(bytes));
+      if (remembered) {
+        EXPECT_EQ(*remembered, BytesChecksum(bytes));
+      }
     }
   }
 }

@@ -108,14 +108,15 @@ bool ReadChecksum::Finish() {
   if (::fstat(fd_, &st) != 0) return false;
   const std::optional<Identity> now = ReadChecksumMemo::IdentityOf(st);
   if (!now || !(*now == identity_)) return false;
-  // A file modified less than kRacySeconds ago is not remembered: a later write within the same
-  // tick of the file system's clock (coarse, or 1-2 s on some file systems) could leave its
-  // modification time as it is. Older, any write changes it.
-  constexpr int64_t kRacySeconds = 3;
+  // A file modified very recently is not remembered: a later write within the same tick of the
+  // file system's clock could leave its modification time as it is. Older, any write changes it.
+  // The tick: the kernel's coarse clock (<= 10 ms) on file systems with sub-second times; 1-2 s
+  // where times are whole seconds (FAT, ext3), told apart by the time's fraction of a second.
+  const int64_t racy_ns = identity_.mtime_ns % 1000000000 != 0 ? 100000000 : 3000000000;
   struct timespec clock {};
   if (::clock_gettime(CLOCK_REALTIME, &clock) != 0) return false;
   const int64_t now_ns = static_cast<int64_t>(clock.tv_sec) * 1000000000 + clock.tv_nsec;
-  if (identity_.mtime_ns > now_ns - kRacySeconds * 1000000000) return false;
+  if (identity_.mtime_ns > now_ns - racy_ns) return false;
   ReadChecksumMemo::Get().Remember(identity_, ChecksumText(XXH3_64bits_digest(static_cast<XXH3_state_t*>(state_))));
   return true;
 }

@@ -27,8 +27,9 @@ std::optional<std::string> RememberedFileChecksum(const std::string& path);
 // The checksum of a file computed while a reader reads it through its descriptor, every byte
 // once and in order. Finish() remembers it for FileChecksum when every byte was hashed, the file
 // (device, inode, size, modification and change times) did not change while it was read and it
-// was last modified at least 3 s before (a newer file could change within one tick of the file
-// system's clock without its times changing). Remembered values are used while those stay the same.
+// was last modified at least 0.1 s before (3 s on a file system of whole-second times: a newer
+// file could change within one tick of the file system's clock without its times changing).
+// Remembered values are used while those stay the same.
 // Does nothing unless RememberReadChecksums() is on.
 class ReadChecksum {
  public:
