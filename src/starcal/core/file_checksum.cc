@@ -4,6 +4,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 #include <xxhash.h>
+#if defined(__x86_64__)
+// Debian's x86-64 libxxhash chooses SSE2, AVX2 or AVX-512 at run time in its *_dispatch entry
+// points (the same hash); this header makes XXH3_64bits* below call them.
+#include <xxh_x86dispatch.h>
+#endif
 
 #include <algorithm>
 #include <atomic>
