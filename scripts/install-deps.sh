@@ -11,6 +11,9 @@ packages=(
   clang libclang-rt-14-dev
   libeigen3-dev libceres-dev liberfa-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libcfitsio-dev libtiff-dev libpng-dev libjpeg-dev zlib1g-dev libxxhash-dev
+  # the static archives the starcal program links (cmake/static_program.cmake): CFITSIO's
+  # bzip2, Ceres' SuiteSparse and ATLAS (also pulled in by libceres-dev), ATLAS's Fortran runtime
+  libbz2-dev libsuitesparse-dev libatlas-base-dev libgfortran-12-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest
   stellarium-data
