@@ -17,6 +17,7 @@
 #include "starcal/analysis/field_fill.h"
 #include "starcal/calibrate/ground_models.h"
 #include "starcal/calibration/calibration.h"
+#include "starcal/core/memory_info.h"
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
 #include "starcal/core/rotation.h"
@@ -203,7 +204,7 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   };
   if (full_run && !a.no_analyses && a.degree == 0)
     std::fprintf(stderr, "analyses skipped: they need --distortion-degree >= 1\n");
-  const pipeline::RunResult run = pipeline::Run(options, m, cat, hooks);
+  pipeline::RunResult run = pipeline::Run(options, m, cat, hooks);
   for (const auto& w : run.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   for (const auto& note : run.notes) std::printf("%s\n", note.c_str());
   if (run.masks.hot_pixel_map || run.masks.given_mask_pixels > 0)
@@ -285,6 +286,10 @@ int RunCalibration(const CalibrateArgs& a, bool full_run) {
   if (run.holdout) PrintHoldout(*run.holdout);
   if (resume) pipeline::RemoveResumeCache(*resume);
   if (full_run) {  // the report
+    // It reads the files just written: the series' stars in memory are released first (a long
+    // series holds gigabytes of them; `result`, `frames` and `reports` are not used after this).
+    run = pipeline::RunResult();
+    ReturnFreedMemory();
     try {
       const report::ReportSummary s = [&] {
         StepProgress step("report", a.id.quiet);

@@ -2,12 +2,15 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <algorithm>
+#include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
 
 #include "starcal/core/atomic_file.h"
 #include "starcal/core/error.h"
+#include "starcal/core/input_file.h"
 
 namespace starcal {
 
@@ -36,41 +39,68 @@ std::vector<std::string> SplitFields(const std::string& line) {
 }
 }  // namespace
 
+bool CsvTable::AddLine(std::string line, size_t line_no) {
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line.find('\0') != std::string::npos)
+    throw InputError(fmt::format("{}:{}", source_, line_no), "binary data in a CSV file");
+  if (line.find_first_not_of(" \t") == std::string::npos || line[0] == '#') return false;
+  auto fields = SplitFields(line);
+  if (header_.empty()) {
+    header_ = fields;
+    for (size_t i = 0; i < fields.size(); ++i) index_[fields[i]] = i;
+    return true;
+  }
+  if (fields.size() != header_.size())
+    throw InputError(fmt::format("{}:{}", source_, line_no),
+                     fmt::format("{} fields where the header has {}", fields.size(), header_.size()));
+  rows_.push_back(std::move(fields));
+  lines_.push_back(line_no);
+  return true;
+}
+
+namespace {
+// A UTF-8 byte order mark (spreadsheets write one) is not part of the first column's name.
+bool StartsWithByteOrderMark(const std::string& text) {
+  return text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0;
+}
+}  // namespace
+
 CsvTable CsvTable::Parse(const std::string& text, const std::string& source) {
   CsvTable t;
   t.source_ = source;
-  // A UTF-8 byte order mark (spreadsheets write one) is not part of the first column's name.
-  const bool bom = text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0;
-  std::istringstream in(bom ? text.substr(3) : text);
+  std::istringstream in(StartsWithByteOrderMark(text) ? text.substr(3) : text);
   std::string line;
   size_t line_no = 0;
-  bool have_header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find('\0') != std::string::npos)
-      throw InputError(fmt::format("{}:{}", source, line_no), "binary data in a CSV file");
-    if (line.find_first_not_of(" \t") == std::string::npos || line[0] == '#') continue;
-    auto fields = SplitFields(line);
-    if (!have_header) {
-      t.header_ = fields;
-      for (size_t i = 0; i < fields.size(); ++i) t.index_[fields[i]] = i;
-      have_header = true;
-      continue;
-    }
-    if (fields.size() != t.header_.size())
-      throw InputError(fmt::format("{}:{}", source, line_no),
-                       fmt::format("{} fields where the header has {}", fields.size(),
-                                   t.header_.size()));
-    t.rows_.push_back(std::move(fields));
-    t.lines_.push_back(line_no);
-  }
-  if (!have_header) throw InputError(source, "empty CSV file (no header row)");
+  while (std::getline(in, line)) t.AddLine(std::move(line), ++line_no);
+  if (t.header_.empty()) throw InputError(source, "empty CSV file (no header row)");
   return t;
 }
 
 CsvTable CsvTable::Read(const std::string& path) {
   return Parse(ReadFile(path), path);
+}
+
+void CsvTable::ReadInPieces(const std::string& path, size_t rows_per_piece,
+                            const std::function<void(const CsvTable&)>& visit) {
+  CheckInputFile(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open file");
+  CsvTable t;
+  t.source_ = path;
+  std::string line;
+  size_t line_no = 0;
+  while (std::getline(in, line)) {
+    if (line_no == 0 && StartsWithByteOrderMark(line)) line.erase(0, 3);
+    t.AddLine(std::move(line), ++line_no);
+    if (t.rows_.size() >= std::max<size_t>(rows_per_piece, 1)) {
+      visit(t);
+      t.rows_.clear();
+      t.lines_.clear();
+    }
+  }
+  if (in.bad()) throw InputError(path, "cannot read file");
+  if (t.header_.empty()) throw InputError(path, "empty CSV file (no header row)");
+  visit(t);
 }
 
 size_t CsvTable::Column(const std::string& name) const {

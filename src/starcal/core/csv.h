@@ -1,6 +1,7 @@
 #pragma once
 // Minimal CSV table: a header row naming the columns, then rows of comma-separated fields.
 // Lines starting with '#' and blank lines are skipped. Errors name the file and line.
+#include <functional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -13,6 +14,12 @@ class CsvTable {
   static CsvTable Parse(const std::string& text, const std::string& source);
   // Reads and parses a file. Throws InputError when it cannot be read or parsed.
   static CsvTable Read(const std::string& path);
+  // Reads a file of any size in pieces of at most `rows_per_piece` rows, so that a long table
+  // (stars.csv of a long series) is never held whole: `visit` gets each piece as a table with
+  // the file's header and line numbers (the last piece may have no rows). Same rules and errors
+  // as Read, without Read's size limit.
+  static void ReadInPieces(const std::string& path, size_t rows_per_piece,
+                           const std::function<void(const CsvTable&)>& visit);
 
   const std::vector<std::string>& header() const { return header_; }
   size_t num_rows() const { return rows_.size(); }
@@ -27,6 +34,8 @@ class CsvTable {
   const std::string& source() const { return source_; }
 
  private:
+  // Parses one line (line_no 1-based) into the header or a row; false for a blank or comment line.
+  bool AddLine(std::string line, size_t line_no);
   std::string source_;
   std::vector<std::string> header_;
   std::unordered_map<std::string, size_t> index_;

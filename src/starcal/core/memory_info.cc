@@ -1,5 +1,9 @@
 #include "starcal/core/memory_info.h"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -17,6 +21,12 @@ std::optional<int64_t> AvailableMemoryBytes() {
     return std::nullopt;
   }
   return std::nullopt;
+}
+
+void ReturnFreedMemory() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
 }
 
 }  // namespace starcal

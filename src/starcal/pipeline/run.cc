@@ -1,9 +1,6 @@
 #include "starcal/pipeline/run.h"
 
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
-
+#include "starcal/core/memory_info.h"
 #include "starcal/pipeline/memory_estimate.h"
 
 #include <cmath>
@@ -107,16 +104,6 @@ bool RunOptions::IsValid(std::string* error) const {
 }
 
 namespace {
-
-// Returns the heap's free pages to the system (glibc). The reports' identified stars and the
-// fit's solvers are freed in the worker threads' arenas, where the main thread's next
-// allocations (the fit; the final fit after the model selection; the stars copied back into the
-// reports after the fit) cannot reuse them.
-void ReturnFreedMemory() {
-#ifdef __GLIBC__
-  malloc_trim(0);
-#endif
-}
 
 // The model selection's options: the ground models chosen only when none is given, refraction only
 // without a site, the degree capped by the field fill of the frames' identified stars.

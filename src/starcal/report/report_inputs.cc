@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <unordered_map>
 
@@ -78,34 +79,50 @@ std::vector<FrameRow> ReadFrames(const std::string& path) {
   return frames;
 }
 
+constexpr size_t kStarRowsPerPiece = 1 << 14;
+
+// Lines of a file (an upper bound of its rows), counted in 1 MB blocks.
+size_t CountLines(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> block(1 << 20);
+  size_t lines = 0;
+  while (in.read(block.data(), static_cast<std::streamsize>(block.size())) || in.gcount() > 0)
+    lines += static_cast<size_t>(std::count(block.data(), block.data() + in.gcount(), '\n'));
+  return lines;
+}
+
+// stars.csv read in pieces (a long series' file is gigabytes): only the rows are kept, in a
+// vector reserved for the file's lines (no doubling on the way).
 std::vector<StarRow> ReadStars(const std::string& path, const std::vector<FrameRow>& frames) {
-  const CsvTable t = CsvTable::Read(path);
-  const size_t c_id = t.Column("frame_id"), c_cat = t.Column("catalog_id"), c_x = t.Column("x_px"),
-               c_y = t.Column("y_px"), c_rx = t.Column("residual_x_um"),
-               c_ry = t.Column("residual_y_um"), c_ux = t.Column("residual_uncorrected_x_um"),
-               c_uy = t.Column("residual_uncorrected_y_um"), c_mag = t.Column("mag"),
-               c_bv = t.Column("bv"), c_class = t.Column("spectral_class"),
-               c_used = t.Column("used");
   std::unordered_map<std::string, int> frame_index;
   for (size_t i = 0; i < frames.size(); ++i) frame_index[frames[i].frame_id] = static_cast<int>(i);
   std::vector<StarRow> stars;
-  stars.reserve(t.num_rows());
-  for (size_t r = 0; r < t.num_rows(); ++r) {
-    StarRow s;
-    s.frame_id = t.Field(r, c_id);
-    s.catalog_id = CountField(t, r, c_cat, 9007199254740992.0, false);  // ids up to 2^53, exact in a double
-    s.measured_px = {t.Number(r, c_x), t.Number(r, c_y)};
-    s.residual_um = {OptionalNumber(t, r, c_rx), OptionalNumber(t, r, c_ry)};
-    s.residual_uncorrected_um = {OptionalNumber(t, r, c_ux), OptionalNumber(t, r, c_uy)};
-    s.mag = OptionalNumber(t, r, c_mag);
-    s.bv = OptionalNumber(t, r, c_bv);
-    const std::string& cls = t.Field(r, c_class);
-    s.spectral_class = cls.empty() ? '?' : cls[0];
-    s.used = t.Field(r, c_used) == "1";
-    const auto it = frame_index.find(s.frame_id);
-    s.frame_index = it == frame_index.end() ? -1 : it->second;
-    stars.push_back(std::move(s));
-  }
+  stars.reserve(CountLines(path));
+  CsvTable::ReadInPieces(path, kStarRowsPerPiece, [&](const CsvTable& t) {
+    const size_t c_id = t.Column("frame_id"), c_cat = t.Column("catalog_id"), c_x = t.Column("x_px"),
+                 c_y = t.Column("y_px"), c_rx = t.Column("residual_x_um"),
+                 c_ry = t.Column("residual_y_um"), c_ux = t.Column("residual_uncorrected_x_um"),
+                 c_uy = t.Column("residual_uncorrected_y_um"), c_mag = t.Column("mag"),
+                 c_bv = t.Column("bv"), c_class = t.Column("spectral_class"),
+                 c_used = t.Column("used");
+    for (size_t r = 0; r < t.num_rows(); ++r) {
+      StarRow s;
+      s.frame_id = t.Field(r, c_id);
+      s.catalog_id = CountField(t, r, c_cat, 9007199254740992.0, false);  // ids up to 2^53, exact in a double
+      s.measured_px = {t.Number(r, c_x), t.Number(r, c_y)};
+      s.residual_um = {OptionalNumber(t, r, c_rx), OptionalNumber(t, r, c_ry)};
+      s.residual_uncorrected_um = {OptionalNumber(t, r, c_ux), OptionalNumber(t, r, c_uy)};
+      s.mag = OptionalNumber(t, r, c_mag);
+      s.bv = OptionalNumber(t, r, c_bv);
+      const std::string& cls = t.Field(r, c_class);
+      s.spectral_class = cls.empty() ? '?' : cls[0];
+      s.used = t.Field(r, c_used) == "1";
+      const auto it = frame_index.find(s.frame_id);
+      s.frame_index = it == frame_index.end() ? -1 : it->second;
+      stars.push_back(std::move(s));
+    }
+  });
+  stars.shrink_to_fit();
   return stars;
 }
 

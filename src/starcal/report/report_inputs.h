@@ -26,16 +26,17 @@ struct FrameRow {
 };
 
 // One row of stars.csv. Residuals are NaN when the star has no calibration solution.
+// (Ordered without padding: 112 bytes; a long series' report holds millions.)
 struct StarRow {
   std::string frame_id;
-  long long catalog_id = 0;
   Eigen::Vector2d measured_px{NAN, NAN};
   Eigen::Vector2d residual_um{NAN, NAN};              // with distortion correction
   Eigen::Vector2d residual_uncorrected_um{NAN, NAN};  // without distortion correction
+  long long catalog_id = 0;
   double mag = NAN, bv = NAN;
+  int frame_index = -1;  // index in ReportInputs::frames, -1 when the frame is not listed
   char spectral_class = '?';
   bool used = false;
-  int frame_index = -1;  // index in ReportInputs::frames, -1 when the frame is not listed
 };
 
 // An extra analysis file (DIR/analysis/*.csv or *.json).
