@@ -45,6 +45,7 @@ starcal_fuzz_target(fuzz_design_grid SOURCES ${_dir}/fuzz_design_grid.cc DEPS st
 starcal_fuzz_target(fuzz_pattern_database SOURCES ${_dir}/fuzz_pattern_database.cc DEPS starcal_identify)
 starcal_fuzz_target(fuzz_catalog_cache SOURCES ${_dir}/fuzz_catalog_cache.cc DEPS starcal_catalog)
 starcal_fuzz_target(fuzz_resume_cache SOURCES ${_dir}/fuzz_resume_cache.cc DEPS starcal_pipeline)
+starcal_fuzz_target(fuzz_shard_json SOURCES ${_dir}/fuzz_shard_json.cc DEPS starcal_calibrate)
 # Readers of outside input of `report` and `export` (issue 20): the run folder `report` reads
 # and the report drawn from it, export's frames.csv attitude and its temperature table.
 starcal_fuzz_target(fuzz_report SOURCES ${_dir}/fuzz_report.cc DEPS starcal_report starcal_pipeline)

@@ -370,3 +370,81 @@ TEST_F(Cli, MapRefusesWhatTheCalibrationCannotApply) {
 }
 
 }  // namespace
+
+namespace {
+
+nlohmann::json ReadJson(const fs::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+TEST_F(Cli, ShardCommandsReachTheJointCalibrationOfTheWholeSeries) {
+  const fs::path sim = dir_ / "sim";
+  auto o = RunStarcal("simulate --preset tetra3 --frames 12 --stars 60 --out " + sim.string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  o = RunStarcal("calibrate " + (sim / "manifest.json").string() + " --distortion-degree 3 --quiet --out " +
+                 (dir_ / "whole").string());
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  const nlohmann::json whole = ReadJson(dir_ / "whole" / "calibration.json");
+  // Three shard manifests: every third frame, detections by absolute path.
+  nlohmann::json m = ReadJson(sim / "manifest.json");
+  std::vector<std::string> shards;
+  for (int s = 0; s < 3; ++s) {
+    nlohmann::json shard = m;
+    shard["frames"] = nlohmann::json::array();
+    for (size_t i = s; i < m["frames"].size(); i += 3) {
+      nlohmann::json f = m["frames"][i];
+      f["detections"] = (sim / f["detections"].get<std::string>()).string();
+      shard["frames"].push_back(f);
+    }
+    shards.push_back(Write("shard" + std::to_string(s) + ".json", shard.dump()));
+  }
+  std::string camera = (dir_ / "camera0.json").string();
+  o = RunStarcal("shard-start " + shards[0] + " --distortion-degree 3 --out " + camera);
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  bool converged = false;
+  int steps = 0;
+  for (; steps < 10 && !converged; ++steps) {
+    std::string reductions;
+    for (int s = 0; s < 3; ++s) {
+      const std::string r = (dir_ / ("r" + std::to_string(steps) + "_" + std::to_string(s) + ".json")).string();
+      o = RunStarcal("shard-reduce " + shards[s] + " --camera " + camera + " --quiet --out " + r);
+      ASSERT_EQ(o.exit_code, 0) << o.err;
+      reductions += " " + r;
+    }
+    const std::string next = (dir_ / ("camera" + std::to_string(steps + 1) + ".json")).string();
+    o = RunStarcal("shard-step " + camera + reductions + " --out " + next);
+    ASSERT_EQ(o.exit_code, 0) << o.err;
+    converged = ReadJson(next).at("converged").get<bool>();
+    camera = next;
+  }
+  EXPECT_TRUE(converged);
+  EXPECT_LE(steps, 8);
+  const nlohmann::json c = ReadJson(camera);
+  const double sigma_f_mm = c["sigma"][2].get<double>();
+  EXPECT_NEAR(c["parameters"][2].get<double>(), whole["focal_length_mm"].get<double>(), 0.01 * sigma_f_mm);
+  EXPECT_NEAR(c["parameters"][0].get<double>(), whole["principal_point_offset_mm"][0].get<double>(),
+              0.01 * c["sigma"][0].get<double>());
+  EXPECT_NEAR(sigma_f_mm * 1e3, whole["uncertainty"]["focal_length_um"].get<double>(),
+              0.05 * whole["uncertainty"]["focal_length_um"].get<double>());
+  // A reduction made at another degree, an unknown key, a missing camera: one-line errors.
+  const std::string r5 = (dir_ / "r5.json").string(), c5 = (dir_ / "c5.json").string();
+  ASSERT_EQ(RunStarcal("shard-start " + shards[0] + " --distortion-degree 5 --out " + c5).exit_code, 0);
+  ASSERT_EQ(RunStarcal("shard-reduce " + shards[0] + " --camera " + c5 + " --quiet --out " + r5).exit_code, 0);
+  o = RunStarcal("shard-step " + camera + " " + r5 + " --out " + (dir_ / "x.json").string());
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_EQ(Lines(o.err), 1) << o.err;
+  EXPECT_NE(o.err.find("r5.json: made at another camera's degree"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x.json"));
+  nlohmann::json bad = ReadJson(camera);
+  bad["focal"] = 1;
+  const std::string bad_camera = Write("bad_camera.json", bad.dump());
+  o = RunStarcal("shard-reduce " + shards[0] + " --camera " + bad_camera + " --out " + (dir_ / "y.json").string());
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_NE(o.err.find("bad_camera.json: unknown key 'focal'"), std::string::npos) << o.err;
+  o = RunStarcal("shard-reduce " + shards[0] + " --out " + (dir_ / "y.json").string());
+  EXPECT_EQ(o.exit_code, 2) << o.err;
+  EXPECT_FALSE(fs::exists(dir_ / "y.json"));
+}
+
+}  // namespace

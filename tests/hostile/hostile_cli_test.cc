@@ -351,7 +351,7 @@ TEST_F(Hostile, SeriesFarLargerThanTheMemoryIsRefusedUpFrontWithTheMemoryNeeded)
   Manifest(nlohmann::json::object(), nlohmann::json::object(), {{"frames", frames}});
   // (`run` takes the same path, tools/starcal/run_calibrate.cc: RunCalibration.)
   const LimitedRun r = Starcal({"calibrate", Path("m.json"), "--out", "out"});
-  Expect(r, 1, {"m.json: calibrating 20000 frames (~600000000 stars) needs about 156.1 GB, more than the"});
+  Expect(r, 1, {"m.json: calibrating 20000 frames (~600000000 stars) needs about 204.1 GB, more than the"});
 }
 
 TEST_F(Hostile, MapOnAFullStdoutFails) {

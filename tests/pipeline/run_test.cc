@@ -93,14 +93,14 @@ TEST(PipelineRun, SeriesLargerThanTheMemoryBudgetIsRefusedBeforeAnyWork) {
   const MemoryEstimate e = EstimateRunMemory(m);
   EXPECT_EQ(e.frames, 1000);
   EXPECT_EQ(e.star_observations, 300000);
-  EXPECT_EQ(e.peak_bytes, (64LL << 20) + 260LL * 300000);  // 145 MB
+  EXPECT_EQ(e.peak_bytes, (64LL << 20) + 340LL * 300000);  // 169 MB
   EXPECT_NO_THROW(CheckRunMemory(m, 300'000'000));
   EXPECT_NO_THROW(CheckRunMemory(m, -1));
   try {
     CheckRunMemory(m, 100'000'000);
     FAIL() << "not refused";
   } catch (const InputError& err) {
-    EXPECT_NE(std::string(err.what()).find("big.json: calibrating 1000 frames (~300000 stars) needs about 0.15 GB, more "
+    EXPECT_NE(std::string(err.what()).find("big.json: calibrating 1000 frames (~300000 stars) needs about 0.17 GB, more "
                                            "than the 0.10 GB allowed"), std::string::npos) << err.what();
   }
   RunOptions options;

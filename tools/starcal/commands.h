@@ -30,5 +30,9 @@ Command AddReport(CLI::App& app);
 Command AddDetect(CLI::App& app);
 Command AddCatalog(CLI::App& app);
 Command AddPlan(CLI::App& app);
+// The joint fit over shards as files (run_shard.cc): start camera, one shard's reduction, the step.
+Command AddShardStart(CLI::App& app);
+Command AddShardReduce(CLI::App& app);
+Command AddShardStep(CLI::App& app);
 
 }  // namespace starcal::cli

@@ -91,9 +91,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", STARCAL_VERSION);
   const std::vector<Command> commands = {AddSimulate(app), AddIdentify(app), AddCalibrate(app),
-                                         AddRun(app), AddAttitude(app), AddMap(app), AddAnalyse(app), AddExport(app), AddReport(app), AddDetect(app), AddCatalog(app), AddPlan(app)};
+                                         AddRun(app), AddAttitude(app), AddMap(app), AddAnalyse(app), AddExport(app), AddReport(app), AddDetect(app), AddCatalog(app), AddPlan(app),
+                                         AddShardStart(app), AddShardReduce(app), AddShardStep(app)};
   for (const Command& c : commands)  // the commands that read a manifest
-    for (const char* name : {"detect", "identify", "calibrate", "run", "attitude", "analyse"})
+    for (const char* name : {"detect", "identify", "calibrate", "run", "attitude", "analyse", "shard-start", "shard-reduce"})
       if (c.app->get_name() == name) AddLenientFlag(c.app);
   if (const auto unknown = UnknownSubcommand(app, argc, argv)) {
     std::fprintf(stderr, "starcal: %s\n", unknown->c_str());

@@ -14,7 +14,7 @@ namespace starcal::pipeline {
 namespace {
 
 constexpr int64_t kBaseBytes = 64LL << 20;         // the process, catalogue, libraries
-constexpr int64_t kBytesPerObservation = 260;      // per star observation, all stages (measured 200-240)
+constexpr int64_t kBytesPerObservation = 340;      // per star observation, all stages (measured 200-240 calibrate, 320 run)
 constexpr int64_t kCsvBytesPerRow = 100;
 constexpr int64_t kImageStarsGuess = 300;
 

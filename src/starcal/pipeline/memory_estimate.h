@@ -1,10 +1,11 @@
 #pragma once
 // What calibrating a series will need in memory, estimated before any work, so that a series too
 // large for the machine is refused up front with the memory it would need (issue 18) instead of
-// being killed hours later. Model (docs/performance.md): peak = 64 MiB + 260 bytes per star
-// observation, above the peak RSS of `starcal calibrate` (model selection included) on
-// simulated OG-VT series of ~280-300 stars per frame: 190 MB at 2000 frames, 1379 MB at
-// 20,000, 5549 MB at 100,000 (27.7 M stars; the model gives 216, 1507 and 7268 MB).
+// being killed hours later. Model (docs/performance.md): peak = 64 MiB + 340 bytes per star
+// observation, above the peak RSS of `starcal calibrate` (model selection included) and of
+// `starcal run` (analyses, report) on simulated OG-VT series of ~280-300 stars per frame:
+// calibrate 190 MB at 2000 frames, 1379 MB at 20,000, 5549 MB at 100,000 (27.7 M stars); run
+// 1842 MB at 20,000 (the model gives 262, 1950 and 9476 MB).
 #include <cstdint>
 #include <string>
 
