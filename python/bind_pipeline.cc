@@ -214,10 +214,10 @@ pipeline::CalibrationOptions CalibrationOptionsFrom(const std::string& method, p
   }
   if (auto v = take("loss"); !v.is_none()) {
     const std::string loss = v.cast<std::string>();
-    if (loss == "huber") c.loss = pipeline::RobustLoss::kHuber;
-    else if (loss == "cauchy") c.loss = pipeline::RobustLoss::kCauchy;
-    else if (loss == "none") c.loss = pipeline::RobustLoss::kNone;
-    else throw OptionsError("calibrate: loss '" + loss + "' is not huber, cauchy or none");
+    pipeline::RobustLoss parsed;
+    if (!pipeline::RobustLossFromName(loss, &parsed))
+      throw OptionsError("calibrate: loss '" + loss + "' is not huber, cauchy or none");
+    c.loss = parsed;
   }
   if (auto v = take("outlier_sigma"); !v.is_none()) c.outlier_sigma = v.cast<double>();
   if (auto v = take("stepwise_iterations"); !v.is_none()) c.stepwise_iterations = v.cast<int>();

@@ -128,10 +128,8 @@ pipeline::RunOptions MakeRunOptions(const CalibrateArgs& a, bool full_run) {
   c.select_ground_models = c.select_degree && !a.app->count("--refraction") && !a.app->count("--sigma-floor-px") &&
                            !a.app->count("--pixel-phase");
   c.distortion_degree = a.degree >= 0 ? a.degree : kStepwiseDefaultDegree;
-  if (!a.loss.empty())
-    c.loss = a.loss == "cauchy" ? pipeline::RobustLoss::kCauchy
-             : a.loss == "none" ? pipeline::RobustLoss::kNone
-                                : pipeline::RobustLoss::kHuber;
+  pipeline::RobustLoss loss;
+  if (pipeline::RobustLossFromName(a.loss, &loss)) c.loss = loss;  // (CLI11 admits only the names)
   c.outlier_sigma = a.outlier_sigma;
   if (a.stepwise_iterations >= 0) c.stepwise_iterations = a.stepwise_iterations;
   c.refraction = a.refraction == "estimate" ? pipeline::RefractionMode::kEstimate : pipeline::RefractionMode::kNone;

@@ -79,10 +79,8 @@ Command AddShardReduce(CLI::App& app) {
     c.distortion_degree = at.distortion_degree;
     c.outlier_sigma = a->outlier_sigma;
     c.sigma_floor_px = a->sigma_floor_px;
-    if (!a->loss.empty())
-      c.loss = a->loss == "cauchy" ? pipeline::RobustLoss::kCauchy
-               : a->loss == "none" ? pipeline::RobustLoss::kNone
-                                   : pipeline::RobustLoss::kHuber;
+    pipeline::RobustLoss loss;
+    if (pipeline::RobustLossFromName(a->loss, &loss)) c.loss = loss;  // (CLI11 admits only the names)
     const catalog::Catalog cat = LoadCatalogFor(m, a->id.quiet);
     const pipeline::IdentifiedShard shard = pipeline::IdentifyShard(m, cat, options);
     for (const auto& w : shard.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());

@@ -78,8 +78,7 @@ void JointSolver::ReduceAtCamera(int degree, const std::array<double, 3>& intrin
   double ss = 0;
   for (size_t k = 0; k < stars_.size(); ++k)
     if (stars_[k].used && frame_used_[stars_[k].frame]) {
-      const double r = ResidualMm(k).norm() / stars_[k].sigma_mm;
-      ss += r * r;
+      ss += ResidualMm(k).squaredNorm() / (stars_[k].sigma_mm * stars_[k].sigma_mm);
     }
   *chi2 = ss;
   solved_ = true;

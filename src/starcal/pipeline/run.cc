@@ -58,6 +58,15 @@ const char* RobustLossName(RobustLoss loss) {
   return "?";
 }
 
+bool RobustLossFromName(const std::string& name, RobustLoss* loss) {
+  for (RobustLoss l : {RobustLoss::kHuber, RobustLoss::kCauchy, RobustLoss::kNone})
+    if (name == RobustLossName(l)) {
+      *loss = l;
+      return true;
+    }
+  return false;
+}
+
 bool CalibrationOptions::IsValid(std::string* error) const {
   if (distortion_degree < 0 || distortion_degree > 8) return Fail(error, "distortion degree must be in [0, 8]");
   if (!(outlier_sigma >= 2.0 && outlier_sigma <= 100.0)) return Fail(error, "outlier sigma must be in [2, 100]");

@@ -37,6 +37,8 @@ const char* CalibrationMethodName(CalibrationMethod method);
 enum class RobustLoss { kHuber, kCauchy, kNone };
 // "huber", "cauchy", "none".
 const char* RobustLossName(RobustLoss loss);
+// The loss RobustLossName spells `name` (huber, cauchy, none); false for any other name.
+bool RobustLossFromName(const std::string& name, RobustLoss* loss);
 // Refraction of ground frames whose manifest has no site.
 enum class RefractionMode {
   kNone,      // not modelled (space frames, or a site whose refraction the apparent places apply)
